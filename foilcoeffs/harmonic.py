@@ -1,0 +1,811 @@
+"""Multi-harmonic balance of the mass--bump system (Swanson 2006, Eq. 5-9).
+
+The periodic response of ``M x1'' + g(x1) = f(t)`` is sought as a static
+offset plus ``n`` harmonics (Eq. 6).  The bump force harmonics ``G`` come
+from the alternating frequency/time (AFT) scheme of the paper: synthesise
+``samples`` points per period, run ``settle_cycles + 1`` periods through the
+exact force law, and take the harmonics of the last period.  The residual
+is Eq. 8, ``R = Z X + G - F``, with the diagonal inertia matrix of Eq. 9.
+
+Coefficient layout, everywhere in this module:
+``[X0, Xc1, Xs1, Xc2, Xs2, ..., Xcn, Xsn]`` with
+``x(theta) = X0 + sum_k Xck cos(k theta) + Xsk sin(k theta)``.
+
+Exact Jacobian.  The force law is piecewise linear in the samples of
+``x1``: while the node slides, ``f_j = k1 (1 - c) x_j`` (``c`` the sliding
+ratio ``c_L`` or ``c_U``), so ``df_j/dx_j`` is the sliding slope ``k_L`` or
+``k_U`` and not zero as for a constant-slip Jenkins element; while it is
+stuck, ``f_j = k1 (x_j - c x_s)`` where ``s`` is the sample at which sliding
+last ended, so ``df_j/dx_s = -k1 c``.  :func:`foilcoeffs.forcelaw.play`
+returns ``s`` and ``c`` for every sample, and the Jacobian
+``dG/dX = P (df/dx) E`` is assembled from a diagonal part (one matrix
+product) and one rank-one term per stuck stretch, whose sum of ``P``
+columns is read off a cumulative sum.  A finite-difference Jacobian is kept
+as a fallback (``jacobian="fd"``) and as the test oracle.
+
+Settling.  If the node slides anywhere in a period, every window of one
+full period maps all initial node states to the same final state (the clip
+onto the band at the largest ``x1`` and the one at the smallest ``x1`` make
+the composition constant), so one settling period gives the periodic state
+exactly, as Swanson found.  If it never slides, the node keeps the state
+it reached in the first period (loaded from ``x2 = 0`` up to the largest
+``x1``): that choice fixes only the static offset; ``K = k1``, ``C = 0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+
+from . import _validate as _v
+from .errors import ParameterError
+from .forcelaw import BumpModel, play
+
+__all__ = [
+    "HarmonicSettings",
+    "HBSolution",
+    "BatchSolution",
+    "harmonic_balance",
+    "solve_batch",
+    "solve_amplitude_batch",
+    "aft",
+    "residual",
+    "synthesize",
+    "inertia_diagonal",
+    "coefficient_names",
+]
+
+_JACOBIANS = ("analytic", "fd")
+
+
+@dataclass(frozen=True)
+class HarmonicSettings:
+    """Solver settings of the harmonic balance.
+
+    Parameters
+    ----------
+    harmonics : int
+        Number of harmonics ``n`` kept besides the static offset, >= 1.
+    samples : int
+        AFT samples per period, >= ``2 n + 2`` so the highest harmonic is
+        below the Nyquist limit (more reduce aliasing of the non-smooth force).
+    settle_cycles : int
+        Periods run through the force law before the one analysed, >= 1.
+    tolerance : float
+        Convergence limit on the normalised residual (dimensionless), > 0.
+    max_iterations : int
+        Newton iterations per solve, >= 1.
+    jacobian : {"analytic", "fd"}
+        Exact Jacobian, or forward differences (fallback, test oracle).
+    """
+
+    harmonics: int = 4
+    samples: int = 256
+    settle_cycles: int = 1
+    tolerance: float = 1e-9
+    max_iterations: int = 40
+    jacobian: str = "analytic"
+
+    def __post_init__(self):
+        n = _v.integer("harmonics", self.harmonics, low=1, high=64)
+        _v.integer("samples", self.samples, low=2 * n + 2)
+        _v.integer("settle_cycles", self.settle_cycles, low=1, high=100)
+        _v.scalar("tolerance", self.tolerance, low=0.0, low_open=True, high=1.0)
+        _v.integer("max_iterations", self.max_iterations, low=1, high=10000)
+        if self.jacobian not in _JACOBIANS:
+            raise ParameterError(f"jacobian must be one of {_JACOBIANS}, got {self.jacobian!r}")
+
+    @property
+    def size(self) -> int:
+        """Number of harmonic coefficients ``2 n + 1``."""
+        return 2 * self.harmonics + 1
+
+    def to_dict(self) -> dict:
+        """Settings as a plain, JSON-serialisable dict."""
+        return {"harmonics": self.harmonics, "samples": self.samples,
+                "settle_cycles": self.settle_cycles, "tolerance": self.tolerance,
+                "max_iterations": self.max_iterations, "jacobian": self.jacobian}
+
+
+def coefficient_names(harmonics: int) -> list[str]:
+    """Column names ``X0, Xc1, Xs1, ...`` of the coefficient layout (values in m)."""
+    names = ["X0"]
+    for k in range(1, harmonics + 1):
+        names += [f"Xc{k}", f"Xs{k}"]
+    return names
+
+
+@dataclass(frozen=True)
+class _Basis:
+    theta: np.ndarray   # (N,) sample angles (rad)
+    E: np.ndarray       # (N, m) synthesis: x = E @ X            (Eq. 6)
+    P: np.ndarray       # (m, N) analysis:  X = P @ x
+    PE: np.ndarray      # (N, m*m) outer(P[:, j], E[j]) per sample
+    CP: np.ndarray      # (N+1, m) cumulative sums of the columns of P
+
+
+@lru_cache(maxsize=32)
+def _basis(harmonics: int, samples: int) -> _Basis:
+    n, N = harmonics, samples
+    theta = 2.0 * np.pi * np.arange(N) / N
+    k = np.arange(1, n + 1)
+    E = np.empty((N, 2 * n + 1))
+    E[:, 0] = 1.0
+    E[:, 1::2] = np.cos(np.outer(theta, k))
+    E[:, 2::2] = np.sin(np.outer(theta, k))
+    P = E.T * (2.0 / N)
+    P[0] = 1.0 / N
+    PE = (P.T[:, :, None] * E[:, None, :]).reshape(N, -1)
+    CP = np.zeros((N + 1, 2 * n + 1))
+    np.cumsum(P.T, axis=0, out=CP[1:])
+    for a in (theta, E, P, PE, CP):
+        a.setflags(write=False)
+    return _Basis(theta, E, P, PE, CP)
+
+
+def synthesize(coefficients, samples: int) -> np.ndarray:
+    """Time samples of the Fourier series of Swanson 2006, Eq. 6 (m).
+
+    Parameters
+    ----------
+    coefficients : array_like, shape (..., 2 n + 1)
+        Harmonic coefficients (m), layout ``[X0, Xc1, Xs1, ...]``.
+    samples : int
+        Samples per period.
+
+    Returns
+    -------
+    ndarray, shape (..., samples)
+        Displacement at ``theta_j = 2 pi j / samples`` (m).
+    """
+    z = np.asarray(coefficients, dtype=float)
+    n = (z.shape[-1] - 1) // 2
+    return z @ _basis(n, samples).E.T
+
+
+def inertia_diagonal(mass, omega, harmonics: int) -> np.ndarray:
+    """Diagonal of the inertia matrix Z of Swanson 2006, Eq. 9 (N/m).
+
+    Parameters
+    ----------
+    mass : array_like
+        Mass (kg).
+    omega : array_like
+        Fundamental frequency (rad/s).
+    harmonics : int
+        Number of harmonics ``n``.
+
+    Returns
+    -------
+    ndarray, shape (..., 2 n + 1)
+        ``[0, -m w^2, -m w^2, -m (2 w)^2, ...]``.
+    """
+    m = np.asarray(mass, dtype=float)[..., None]
+    w = np.asarray(omega, dtype=float)[..., None]
+    k = np.repeat(np.arange(0, harmonics + 1), 2)[1:]
+    return -m * (k * w) ** 2
+
+
+@dataclass(frozen=True)
+class AFTResult:
+    """Bump-force harmonics of a batch of displacement series.
+
+    Attributes
+    ----------
+    G : ndarray, shape (B, m)
+        Force harmonics ``[G0, Gc1, Gs1, ...]`` (N).
+    J : ndarray or None, shape (B, m, m)
+        ``dG/dX`` (N/m) when requested.
+    x1, x2 : ndarray, shape (B, N)
+        Tip and node displacement over the analysed period (m).
+    force : ndarray, shape (B, N)
+        Bump force over the analysed period (N).
+    sliding : ndarray of bool, shape (B,)
+        The node slides somewhere in the analysed period.
+    """
+
+    G: np.ndarray
+    J: np.ndarray | None
+    x1: np.ndarray
+    x2: np.ndarray
+    force: np.ndarray
+    sliding: np.ndarray
+
+
+def aft(model: BumpModel, coefficients, settings: HarmonicSettings = HarmonicSettings(),
+        jacobian: bool = True) -> AFTResult:
+    """Alternating frequency/time evaluation of the bump force (Swanson 2006, Eq. 5, 8).
+
+    Parameters
+    ----------
+    model : BumpModel
+    coefficients : array_like, shape (B, 2 n + 1)
+        Displacement harmonics (m).
+    settings : HarmonicSettings
+        ``harmonics``, ``samples`` and ``settle_cycles`` are used.
+    jacobian : bool
+        Also return the exact ``dG/dX``.
+
+    Returns
+    -------
+    AFTResult
+    """
+    z = np.atleast_2d(np.asarray(coefficients, dtype=float))
+    n, N, s = settings.harmonics, settings.samples, settings.settle_cycles
+    b = _basis(n, N)
+    B = z.shape[0]
+    x = z @ b.E.T
+    hist = np.tile(x, (1, s + 1))
+    st = play(model, hist, np.zeros(B), sources=jacobian)
+    x2 = st.x2[:, s * N:]
+    pos = x > 0.0
+    f = model.k1 * np.where(pos, x - x2, 0.0)
+    G = f @ b.P.T
+    before = st.x2[:, s * N - 1:-1]
+    sliding = np.any(x2 != before, axis=1)
+    J = _jacobian(model, b, st, pos, s * N) if jacobian else None
+    return AFTResult(G, J, x, x2, f, sliding)
+
+
+def _jacobian(model, b: _Basis, st, pos, offset):
+    B, N = pos.shape
+    m = b.E.shape[1]
+    src = st.source[:, offset:]
+    slope = st.slope[:, offset:]
+    own = offset + np.arange(N)
+    slide = src == own
+    k1 = model.k1
+    w = k1 * pos * (1.0 - np.where(slide, slope, 0.0))
+    J = (w @ b.PE).reshape(B, m, m)
+    # Stuck samples depend on the sample where sliding last ended: one
+    # rank-one term per stretch of samples that share that source.
+    dep = ~slide & (src >= 0) & (slope != 0.0) & pos
+    if dep.any():
+        key = np.where(dep, src, -1)
+        start = dep.copy()
+        start[:, 1:] &= key[:, 1:] != key[:, :-1]
+        end = dep.copy()
+        end[:, :-1] &= key[:, :-1] != key[:, 1:]
+        bs, js = np.nonzero(start)
+        _, je = np.nonzero(end)
+        seg = b.CP[je + 1] - b.CP[js]
+        coef = -k1 * slope[bs, js]
+        row = b.E[src[bs, js] % N]
+        np.add.at(J, bs, coef[:, None, None] * seg[:, :, None] * row[:, None, :])
+    return J
+
+
+def _fd_jacobian(model, z, settings, base_G):
+    h = 1e-7 * np.maximum(np.abs(z).max(axis=1, keepdims=True), 1e-12)
+    B, m = z.shape
+    J = np.empty((B, m, m))
+    for i in range(m):
+        zp = z.copy()
+        zp[:, i] += h[:, 0]
+        J[:, :, i] = (aft(model, zp, settings, jacobian=False).G - base_G) / h
+    return J
+
+
+def residual(model: BumpModel, mass, static_load, dynamic_load, omega, coefficients,
+             settings: HarmonicSettings = HarmonicSettings()):
+    """Frequency-domain residual ``R = Z X + G - F`` of Swanson 2006, Eq. 8 (N).
+
+    Parameters
+    ----------
+    model : BumpModel
+    mass : array_like
+        Mass (kg).
+    static_load : array_like
+        Static force ``F0`` (N).
+    dynamic_load : array_like
+        Cosine force amplitude ``F1`` (N).
+    omega : array_like
+        Excitation frequency (rad/s).
+    coefficients : array_like, shape (B, 2 n + 1)
+        Displacement harmonics (m).
+    settings : HarmonicSettings
+
+    Returns
+    -------
+    ndarray, shape (B, 2 n + 1)
+        Residual force harmonics (N).
+    """
+    z = np.atleast_2d(np.asarray(coefficients, dtype=float))
+    r = inertia_diagonal(mass, omega, settings.harmonics) * z + aft(model, z, settings, False).G
+    r[:, 0] -= static_load
+    r[:, 1] -= dynamic_load
+    return r
+
+
+# -- solution containers ----------------------------------------------------------
+
+@dataclass(frozen=True)
+class HBSolution:
+    """Periodic response of the mass--bump system at one operating point.
+
+    Attributes
+    ----------
+    coefficients : ndarray, shape (2 n + 1,)
+        Displacement harmonics ``[X0, Xc1, Xs1, ...]`` (m).
+    force_coefficients : ndarray, shape (2 n + 1,)
+        Bump-force harmonics (N).
+    omega : float
+        Excitation frequency (rad/s).
+    mass, static_load, dynamic_load : float
+        Mass (kg), static force (N), cosine force amplitude (N).
+    amplitude : float
+        Half the peak-to-peak of ``x1`` over the period (m).
+    friction_amplitude : float
+        Half the peak-to-peak of the node ``x2`` (m).
+    phase_deg : float
+        Synchronous phase lag of the response behind the force (deg),
+        ``atan2(Xs1, Xc1)`` wrapped to [-90, 270): 0 below resonance, 90 at
+        it, 180 far above it.
+    residual : float
+        Infinity norm of Eq. 8 over ``F0 + F1`` (dimensionless).
+    converged : bool
+        ``residual <= tolerance``.
+    lift_off : bool
+        ``x1 <= 0`` somewhere in the period (the bump loses contact).
+    stuck : bool
+        The friction node never slides (linear response, ``K = k1``).
+    iterations : int
+        Newton iterations used.
+    """
+
+    coefficients: np.ndarray
+    force_coefficients: np.ndarray
+    omega: float
+    mass: float
+    static_load: float
+    dynamic_load: float
+    amplitude: float
+    friction_amplitude: float
+    phase_deg: float
+    residual: float
+    converged: bool
+    lift_off: bool
+    stuck: bool
+    iterations: int
+
+    @property
+    def harmonics(self) -> int:
+        """Number of harmonics kept."""
+        return (self.coefficients.size - 1) // 2
+
+    def harmonic_amplitudes(self) -> np.ndarray:
+        """Magnitude of each harmonic ``sqrt(Xck^2 + Xsk^2)``, k = 1..n (m)."""
+        return np.hypot(self.coefficients[1::2], self.coefficients[2::2])
+
+
+@dataclass(frozen=True)
+class BatchSolution:
+    """Arrays of results for a batch of independent points (see :class:`HBSolution`).
+
+    Attributes
+    ----------
+    coefficients, force_coefficients : ndarray, shape (B, 2 n + 1)
+        Displacement (m) and bump-force (N) harmonics.
+    omega, mass, static_load, dynamic_load : ndarray, shape (B,)
+        Operating points (rad/s, kg, N, N).  For amplitude-controlled
+        solves ``dynamic_load`` is the magnitude of the force found.
+    amplitude, friction_amplitude, phase_deg, residual : ndarray, shape (B,)
+    converged, lift_off, stuck : ndarray of bool, shape (B,)
+    iterations : ndarray of int, shape (B,)
+    excitation : ndarray, shape (B, 2)
+        Cosine and sine force components ``(F1c, F1s)`` (N).
+    """
+
+    coefficients: np.ndarray
+    force_coefficients: np.ndarray
+    omega: np.ndarray
+    mass: np.ndarray
+    static_load: np.ndarray
+    dynamic_load: np.ndarray
+    amplitude: np.ndarray
+    friction_amplitude: np.ndarray
+    phase_deg: np.ndarray
+    residual: np.ndarray
+    converged: np.ndarray
+    lift_off: np.ndarray
+    stuck: np.ndarray
+    iterations: np.ndarray
+    excitation: np.ndarray = field(default=None)
+
+    def __len__(self) -> int:
+        return self.omega.shape[0]
+
+    def point(self, i: int) -> HBSolution:
+        """Point ``i`` as an :class:`HBSolution`."""
+        return HBSolution(
+            self.coefficients[i].copy(), self.force_coefficients[i].copy(), float(self.omega[i]),
+            float(self.mass[i]), float(self.static_load[i]), float(self.dynamic_load[i]),
+            float(self.amplitude[i]), float(self.friction_amplitude[i]), float(self.phase_deg[i]),
+            float(self.residual[i]), bool(self.converged[i]), bool(self.lift_off[i]),
+            bool(self.stuck[i]), int(self.iterations[i]))
+
+    def equivalent_coefficients(self):
+        """``K + i omega C = G1 / X1``: first-harmonic bump stiffness and damping.
+
+        Returns
+        -------
+        K : ndarray
+            Equivalent stiffness (N/m).
+        C : ndarray
+            Equivalent damping (N*s/m).
+        """
+        g1 = self.force_coefficients[:, 1] - 1j * self.force_coefficients[:, 2]
+        x1 = self.coefficients[:, 1] - 1j * self.coefficients[:, 2]
+        z = g1 / x1
+        return z.real, z.imag / self.omega
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """One row per point: ``omega, amplitude, friction_amplitude, phase_deg,
+        residual, converged, lift_off, stuck, iterations`` and the harmonics."""
+        df = pd.DataFrame({
+            "omega": self.omega, "mass": self.mass, "static_load": self.static_load,
+            "dynamic_load": self.dynamic_load, "amplitude": self.amplitude,
+            "friction_amplitude": self.friction_amplitude, "phase_deg": self.phase_deg,
+            "residual": self.residual, "converged": self.converged, "lift_off": self.lift_off,
+            "stuck": self.stuck, "iterations": self.iterations})
+        n = (self.coefficients.shape[1] - 1) // 2
+        for j, name in enumerate(coefficient_names(n)):
+            df[name] = self.coefficients[:, j]
+        return df
+
+
+# -- batched damped Newton ----------------------------------------------------------
+
+def _newton(fun: Callable, y0: np.ndarray, scale: np.ndarray, settings: HarmonicSettings):
+    """Damped Newton on independent systems ``fun(y, idx) -> (r, J)``, batched.
+
+    A backtracking line search on the residual norm (halving up to 8 times)
+    makes the full step safe across changes of the stick/slip pattern.
+    Returns ``(y, normalised residual, iterations)``.
+    """
+    y = y0.copy()
+    B = y.shape[0]
+    its = np.zeros(B, dtype=int)
+    idx = np.arange(B)
+    r, J = fun(y, idx)
+    res = np.abs(r).max(axis=1) / scale
+    active = res > settings.tolerance
+    for _ in range(settings.max_iterations):
+        a = np.nonzero(active)[0]
+        if a.size == 0:
+            break
+        its[a] += 1
+        step = _solve(J[a], -r[a])
+        alpha = np.ones(a.size)
+        todo = np.arange(a.size)
+        y_new = y[a].copy()
+        r_new = np.empty_like(r[a])
+        J_new = np.empty_like(J[a])
+        res_new = np.empty(a.size)
+        for _ls in range(9):
+            cand = y[a[todo]] + alpha[todo, None] * step[todo]
+            rc, Jc = fun(cand, a[todo])
+            resc = np.abs(rc).max(axis=1) / scale[a[todo]]
+            ok = (resc < res[a[todo]]) | (_ls == 8)
+            sel = todo[ok]
+            y_new[sel], r_new[sel], J_new[sel], res_new[sel] = cand[ok], rc[ok], Jc[ok], resc[ok]
+            todo = todo[~ok]
+            if todo.size == 0:
+                break
+            alpha[todo] *= 0.5
+        y[a], r[a], J[a], res[a] = y_new, r_new, J_new, res_new
+        active[a] = res_new > settings.tolerance
+    return y, res, its
+
+
+def _solve(J, rhs):
+    try:
+        return np.linalg.solve(J, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        return np.stack([np.linalg.lstsq(j, r, rcond=None)[0] for j, r in zip(J, rhs)])
+
+
+def _peak(b: _Basis, z, x):
+    """Refined maximum of the Fourier series: value (m) and basis row at the peak."""
+    N = x.shape[1]
+    j = np.argmax(x, axis=1)
+    rows = np.arange(x.shape[0])
+    xm, x0, xp = x[rows, (j - 1) % N], x[rows, j], x[rows, (j + 1) % N]
+    den = xm - 2.0 * x0 + xp
+    d = np.where(den < 0.0, 0.5 * (xm - xp) / np.where(den < 0.0, den, -1.0), 0.0)
+    th = b.theta[j] + np.clip(d, -0.5, 0.5) * (2.0 * np.pi / N)
+    n = (z.shape[1] - 1) // 2
+    k = np.arange(1, n + 1)
+    row = np.empty_like(z)
+    row[:, 0] = 1.0
+    row[:, 1::2] = np.cos(th[:, None] * k)
+    row[:, 2::2] = np.sin(th[:, None] * k)
+    return np.einsum("bm,bm->b", row, z), row
+
+
+def half_range(coefficients, samples: int = 256):
+    """Half the peak-to-peak of a Fourier series (m), peaks refined between samples.
+
+    Parameters
+    ----------
+    coefficients : array_like, shape (B, 2 n + 1)
+        Harmonic coefficients (m).
+    samples : int
+        Samples used to locate the extremes.
+    """
+    z = np.atleast_2d(np.asarray(coefficients, dtype=float))
+    b = _basis((z.shape[1] - 1) // 2, samples)
+    x = z @ b.E.T
+    hi, _ = _peak(b, z, x)
+    lo, _ = _peak(b, -z, -x)
+    return 0.5 * (hi + lo)
+
+
+def _summaries(model, settings, z, G, omega, mass, f0, f1, res, its, excitation=None):
+    b = _basis(settings.harmonics, settings.samples)
+    out = aft(model, z, settings, jacobian=False)
+    hi, _ = _peak(b, z, out.x1)
+    lo, _ = _peak(b, -z, -out.x1)
+    lift = (out.x1 <= 0.0).any(axis=1) | (-lo <= 0.0)
+    phase = np.degrees(np.arctan2(z[:, 2], z[:, 1]))
+    if excitation is not None:
+        phase = phase - np.degrees(np.arctan2(excitation[:, 1], excitation[:, 0]))
+    phase = (phase + 90.0) % 360.0 - 90.0
+    return BatchSolution(
+        coefficients=z, force_coefficients=out.G, omega=omega, mass=mass, static_load=f0,
+        dynamic_load=f1, amplitude=0.5 * (hi + lo),
+        friction_amplitude=0.5 * (out.x2.max(axis=1) - out.x2.min(axis=1)),
+        phase_deg=phase, residual=res, converged=res <= settings.tolerance, lift_off=lift,
+        stuck=~out.sliding, iterations=its, excitation=excitation)
+
+
+def _broadcast_points(mass, static_load, load2, omega, name2, unit2):
+    m = _v.array("mass", mass, low=0.0, unit="kg")
+    f0 = _v.array("static_load", static_load, low=0.0, low_open=True, unit="N")
+    f1 = _v.array(name2, load2, low=0.0, unit=unit2)
+    w = _v.array("omega", omega, low=0.0, low_open=True, unit="rad/s")
+    try:
+        m, f0, f1, w = np.broadcast_arrays(m, f0, f1, w)
+    except ValueError:
+        raise ParameterError(
+            f"mass {m.shape}, static_load {f0.shape}, {name2} {f1.shape} and omega {w.shape} "
+            "do not broadcast to one batch shape") from None
+    return m.ravel().copy(), f0.ravel().copy(), f1.ravel().copy(), w.ravel().copy()
+
+
+# -- force-controlled solves (Swanson's problem) ------------------------------------
+
+def _stuck_guess(model, mass, f0, f1, omega, n):
+    """Linear response with the stuck slope k1, loaded statically along k_L."""
+    z = np.zeros((f0.size, 2 * n + 1))
+    den = model.k1 - mass * omega**2
+    den = np.where(np.abs(den) < 1e-3 * model.k1, 1e-3 * model.k1, den)
+    z[:, 1] = f1 / den
+    z[:, 0] = f0 / model.loading_stiffness
+    return z
+
+
+def solve_batch(model: BumpModel, mass, static_load, dynamic_load, omega, *,
+                settings: HarmonicSettings = HarmonicSettings(), initial=None) -> BatchSolution:
+    """Solve many independent force-controlled points at once (vectorised).
+
+    ``M x1'' + g(x1) = F0 + F1 cos(omega t)``, Swanson 2006, Eq. 5-9.
+
+    Parameters
+    ----------
+    model : BumpModel
+    mass : array_like
+        Mass (kg), > 0 (0 allowed: a massless, quasi-static bump).
+    static_load : array_like
+        Static force ``F0`` (N), > 0.
+    dynamic_load : array_like
+        Cosine force amplitude ``F1`` (N), >= 0.
+    omega : array_like
+        Excitation frequency (rad/s), > 0.  All four broadcast to one batch.
+    settings : HarmonicSettings
+    initial : array_like, shape (B, 2 n + 1), optional
+        Starting coefficients (m); default: the linear stuck response.
+        Points that fail from it are retried from the paper's recovery guess
+        (cosine and sine of the fundamental swapped).
+
+    Returns
+    -------
+    BatchSolution
+        Non-converged points are flagged (``converged`` False), never dropped.
+    """
+    m, f0, f1, w = _broadcast_points(mass, static_load, dynamic_load, omega, "dynamic_load", "N")
+    n = settings.harmonics
+    D = inertia_diagonal(m, w, n)
+    scale = f0 + f1
+    z0 = _stuck_guess(model, m, f0, f1, w, n) if initial is None else \
+        np.array(np.broadcast_to(np.asarray(initial, dtype=float), (f0.size, 2 * n + 1)))
+
+    def fun(z, idx):
+        out = aft(model, z, settings, jacobian=settings.jacobian == "analytic")
+        r = D[idx] * z + out.G
+        r[:, 0] -= f0[idx]
+        r[:, 1] -= f1[idx]
+        J = out.J if out.J is not None else _fd_jacobian(model, z, settings, out.G)
+        J = J + D[idx][:, None, :] * np.eye(2 * n + 1)
+        return r, J
+
+    z, res, its = _newton(fun, z0, scale, settings)
+    bad = np.nonzero(res > settings.tolerance)[0]
+    if bad.size:
+        zr = z0[bad].copy()
+        zr[:, [1, 2]] = zr[:, [2, 1]]
+        zb, rb, ib = _newton(lambda y, i: fun(y, bad[i]), zr, scale[bad], settings)
+        better = rb < res[bad]
+        z[bad[better]], res[bad[better]] = zb[better], rb[better]
+        its[bad] += ib
+    return _summaries(model, settings, z, None, w, m, f0, f1, res, its)
+
+
+def harmonic_balance(model: BumpModel, mass, static_load, dynamic_load, omega, harmonics: int = 4,
+                     samples: int = 256, initial=None, *, settings: HarmonicSettings | None = None
+                     ) -> HBSolution:
+    """Periodic response of the mass--bump system at one point (Swanson 2006, Eq. 5-9).
+
+    Parameters
+    ----------
+    model : BumpModel
+    mass : float
+        Mass (kg), > 0.
+    static_load : float
+        Static force ``F0`` (N), > 0.
+    dynamic_load : float
+        Cosine force amplitude ``F1`` (N), >= 0.
+    omega : float
+        Excitation frequency (rad/s), > 0.
+    harmonics : int
+        Harmonics kept besides the offset, >= 1.
+    samples : int
+        AFT samples per period, >= ``2 harmonics + 2``.
+    initial : array_like or HBSolution, optional
+        Starting coefficients (m), e.g. the previous point of a sweep.
+    settings : HarmonicSettings, optional
+        Overrides ``harmonics`` and ``samples`` when given.
+
+    Returns
+    -------
+    HBSolution
+        Lift-off and non-convergence are flags on the result, not errors.
+
+    Examples
+    --------
+    >>> from foilcoeffs import BumpModel, NOMINAL_MASS_KG
+    >>> sol = harmonic_balance(BumpModel.swanson2006(), NOMINAL_MASS_KG, 100.0, 10.0, 300.0)
+    >>> sol.converged, sol.lift_off
+    (True, False)
+    """
+    _v.scalar("mass", mass, low=0.0, low_open=True, unit="kg")
+    if settings is None:
+        settings = HarmonicSettings(harmonics=harmonics, samples=samples)
+    if isinstance(initial, HBSolution):
+        initial = _resize(initial.coefficients, settings.harmonics)
+    elif initial is not None:
+        initial = _v.array("initial", initial, unit="m")
+        if initial.shape != (settings.size,):
+            raise ParameterError(
+                f"initial must have shape ({settings.size},) for {settings.harmonics} harmonics, "
+                f"got {initial.shape}")
+        initial = initial[None]
+    return solve_batch(model, mass, static_load, dynamic_load, omega, settings=settings,
+                       initial=initial).point(0)
+
+
+def _resize(z, harmonics):
+    out = np.zeros(2 * harmonics + 1)
+    k = min(z.size, out.size)
+    out[:k] = z[:k]
+    return out[None]
+
+
+# -- amplitude-controlled solves (table path) ------------------------------------------
+
+def solve_amplitude_batch(model: BumpModel, mass, static_load, amplitude, omega, *,
+                          settings: HarmonicSettings = HarmonicSettings(), initial=None
+                          ) -> BatchSolution:
+    """Force that produces a requested displacement amplitude, for many points at once.
+
+    The fundamental of ``x1`` is fixed in phase (``Xs1 = 0``) and the
+    excitation ``F1c cos + F1s sin`` is unknown; the extra equation sets half
+    the peak-to-peak of ``x1`` (extremes refined between samples) to
+    ``amplitude``.  The mean bump force equals ``static_load``.
+
+    Parameters
+    ----------
+    model : BumpModel
+    mass : array_like
+        Participating mass (kg), >= 0.
+    static_load : array_like
+        Mean bump force (N), > 0.
+    amplitude : array_like
+        Half the peak-to-peak tip displacement (m), > 0.
+    omega : array_like
+        Frequency (rad/s), > 0.
+    settings : HarmonicSettings
+    initial : array_like, shape (B, 2 n + 2), optional
+        Starting unknowns ``[X0, Xc1, Xc2, Xs2, ..., F1c, F1s]`` (m, N),
+        e.g. the solution at the previous frequency.
+
+    Returns
+    -------
+    BatchSolution
+        ``dynamic_load`` is ``|F1|`` and ``excitation`` holds ``(F1c, F1s)``.
+        :meth:`BatchSolution.equivalent_coefficients` gives K and C.
+    """
+    m, f0, a, w = _broadcast_points(mass, static_load, amplitude, omega, "amplitude", "m")
+    if np.any(a <= 0.0):
+        raise ParameterError(f"amplitude must be > 0 m, got {float(a[a <= 0][0])!r}")
+    n = settings.harmonics
+    size = 2 * n + 1
+    b = _basis(n, settings.samples)
+    D = inertia_diagonal(m, w, n)
+    keep = np.r_[0, 1, 3:size]          # unknown displacement columns (Xs1 fixed to 0)
+    if initial is None:
+        y0 = amplitude_initial_guess(model, m, f0, a, w, n)
+    else:
+        y0 = np.array(np.broadcast_to(np.asarray(initial, dtype=float), (f0.size, size + 1)))
+    scale = f0 + model.k1 * a
+
+    def fun(y, idx):
+        z = np.zeros((y.shape[0], size))
+        z[:, keep] = y[:, :-2]
+        out = aft(model, z, settings, jacobian=settings.jacobian == "analytic")
+        J = out.J if out.J is not None else _fd_jacobian(model, z, settings, out.G)
+        r = np.empty((y.shape[0], size + 1))
+        r[:, :size] = D[idx] * z + out.G
+        r[:, 0] -= f0[idx]
+        r[:, 1] -= y[:, -2]
+        r[:, 2] -= y[:, -1]
+        hi, rhi = _peak(b, z, out.x1)
+        lo, rlo = _peak(b, -z, -out.x1)
+        r[:, size] = (0.5 * (hi + lo) - a[idx]) * model.k1
+        Jf = np.zeros((y.shape[0], size + 1, size + 1))
+        Jz = J + D[idx][:, None, :] * np.eye(size)
+        Jf[:, :size, :-2] = Jz[:, :, keep]
+        Jf[:, 1, -2] = -1.0
+        Jf[:, 2, -1] = -1.0
+        Jf[:, size, :-2] = (0.5 * model.k1) * (rhi - rlo)[:, keep]
+        return r, Jf
+
+    y, res, its = _newton(fun, y0, scale, settings)
+    z = np.zeros((y.shape[0], size))
+    z[:, keep] = y[:, :-2]
+    exc = y[:, -2:].copy()
+    return _summaries(model, settings, z, None, w, m, f0, np.hypot(exc[:, 0], exc[:, 1]), res, its,
+                      excitation=exc)
+
+
+def amplitude_initial_guess(model: BumpModel, mass, static_load, amplitude, omega, harmonics: int):
+    """Starting unknowns for :func:`solve_amplitude_batch` from the closed forms.
+
+    Harmonic displacement of the requested amplitude about the offset of
+    the closed-form loop, with the force fundamental from
+    :func:`~foilcoeffs.energy_coefficients` (clamped to just below lift-off).
+
+    Returns
+    -------
+    ndarray, shape (B, 2 harmonics + 2)
+        ``[X0, Xc1, Xc2, Xs2, ..., F1c, F1s]`` (m, N).
+    """
+    from .closedform import energy_coefficients, loop_corners, stick_amplitude
+
+    m, f0, a, w = np.broadcast_arrays(*(np.asarray(v, dtype=float).ravel()
+                                        for v in (mass, static_load, amplitude, omega)))
+    a_c = np.minimum(a, 0.98 * f0 / model.loading_stiffness)
+    k, c = energy_coefficients(model, f0, a_c, w, on_lift_off="nan")
+    x_max, x_min = loop_corners(model, f0, a_c)
+    stuck = a_c <= stick_amplitude(model, f0)
+    x0 = np.where(stuck, (f0 + model.k1 * a_c) / model.loading_stiffness - a_c, 0.5 * (x_max + x_min))
+    y = np.zeros((f0.size, 2 * harmonics + 2))
+    y[:, 0] = x0
+    y[:, 1] = a
+    y[:, -2] = (k - m * w**2) * a
+    y[:, -1] = -w * c * a
+    return y
