@@ -15,7 +15,7 @@ from .errors import ParameterError
 
 def _first_bad(arr: np.ndarray, bad: np.ndarray) -> str:
     idx = np.argwhere(bad)[0]
-    val = arr[tuple(idx)] if arr.ndim else arr[()]
+    val = float(arr[tuple(idx)] if arr.ndim else arr[()])
     where = f" at index {tuple(int(i) for i in idx)}" if arr.ndim else ""
     return f"{val!r}{where}"
 
