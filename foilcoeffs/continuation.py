@@ -97,9 +97,17 @@ def _sequential(model, mass, f0, f1, w, settings) -> BatchSolution:
         s = solve_batch(model, mass, f0, f1, wi, settings=settings,
                         initial=None if z is None else z[None])
         if not s.converged[0] and z is not None:
-            s2 = solve_batch(model, mass, f0, f1, wi, settings=settings)
-            if s2.residual[0] < s.residual[0]:
-                s = s2
+            # Recovery beyond the paper's swap (done inside solve_batch):
+            # restart from the describing-function guesses, then the stuck one.
+            for guess in (describing_function_guess(model, mass, f0, f1, wi, settings.harmonics),
+                          describing_function_guess(model, mass, f0, f1, wi, settings.harmonics,
+                                                    branch="lower"),
+                          None):
+                s2 = solve_batch(model, mass, f0, f1, wi, settings=settings, initial=guess)
+                if s2.residual[0] < s.residual[0]:
+                    s = s2
+                if s.converged[0]:
+                    break
         rows.append(s)
         if s.converged[0]:
             z = s.coefficients[0]

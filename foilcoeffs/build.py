@@ -1,0 +1,353 @@
+"""Building coefficient tables over frequency x amplitude x static load.
+
+Definition of a cell: ``K + i omega C = G1 / X1``, the first-harmonic bump
+force over the first-harmonic tip displacement, at displacement amplitude
+``amplitude_m`` (half peak-to-peak) and mean bump force ``static_load_n``.
+
+* ``method="mhb"``: amplitude-controlled harmonic balance
+  (:func:`foilcoeffs.harmonic.solve_amplitude_batch`); the excitation force
+  is the unknown that produces the requested amplitude.  With no
+  participating mass the harmonic-balance equations do not contain
+  ``omega`` at all, so each (amplitude, load) pair is solved once and
+  ``K`` and ``C omega`` are the same at every frequency (bit for bit what a
+  per-frequency solve returns).  With a mass, frequencies are solved in
+  increasing order, each from the previous one's solution (continuation).
+* ``method="eq10"``: the closed forms (:func:`foilcoeffs.energy_coefficients`,
+  Eq. 10 corrected), which are frequency-independent in ``K`` and ``C omega``.
+
+Work is cut into chunks along static load and amplitude (frequency
+continuation stays inside a chunk).  The chunk layout does not depend on
+``jobs`` or the executor, so serial, multi-process and Dask builds give
+identical bits.  With ``checkpoint=DIR`` every finished chunk is stored
+atomically, and a rerun with the same arguments reuses it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor
+from datetime import datetime, timezone
+
+import numpy as np
+
+from . import _validate as _v
+from ._version import __version__
+from .closedform import energy_coefficients, liftoff_amplitude, stick_amplitude
+from .errors import ParameterError
+from .forcelaw import BumpModel
+from .grid import TableGrid
+from .harmonic import HarmonicSettings, solve_amplitude_batch
+
+__all__ = ["build_table", "cross_check", "METHODS"]
+
+METHODS = ("mhb", "eq10")
+_FIELDS = ("stiffness", "damping", "converged", "lift_off", "stuck", "residual")
+
+
+def build_table(model: BumpModel, frequency_hz, amplitude_m, static_load_n, method: str = "mhb",
+                mass: float = 0.0, harmonics: int = 4, samples: int = 256, jobs: int = 1,
+                executor=None, progress: bool = True, checkpoint=None, *,
+                chunk_loads: int = 1, chunk_amplitudes: int | None = None,
+                settings: HarmonicSettings | None = None):
+    """Precompute equivalent stiffness and damping over a grid.
+
+    Parameters
+    ----------
+    model : BumpModel
+    frequency_hz : array_like
+        Frequencies (Hz), strictly increasing, positive.
+    amplitude_m : array_like
+        Displacement amplitudes, half peak-to-peak (m), strictly increasing, positive.
+    static_load_n : array_like
+        Mean bump forces (N), strictly increasing, positive.
+    method : {"mhb", "eq10"}
+        Harmonic balance, or the closed forms of Eq. 10.
+    mass : float
+        Participating mass moving with the bump tip (kg), >= 0; MHB only.
+    harmonics, samples : int
+        Harmonic-balance size (MHB only; ignored if ``settings``).
+    jobs : int
+        Worker processes on this machine, >= 1.
+    executor : object, optional
+        Anything with ``submit(fn, *args)`` returning futures with
+        ``result()``: a ``concurrent.futures`` executor or a
+        ``dask.distributed.Client``.  Overrides ``jobs``.
+    progress : bool
+        Draw a progress bar on stderr when it is a terminal.
+    checkpoint : str or path-like, optional
+        Directory for finished chunks; a rerun with the same arguments
+        reuses them and computes only the rest.
+    chunk_loads, chunk_amplitudes : int
+        Chunk size along static load and amplitude (default: 1 load, all
+        amplitudes).
+    settings : HarmonicSettings, optional
+
+    Returns
+    -------
+    CoefficientTable
+        Every cell carries ``converged``, ``lift_off``, ``stuck`` and
+        ``residual``; stuck cells hold exactly ``K = k1``, ``C = 0``.
+    """
+    from .table import CoefficientTable
+
+    if method not in METHODS:
+        raise ParameterError(f"method must be one of {METHODS}, got {method!r}")
+    grid = TableGrid(frequency_hz, amplitude_m, static_load_n)
+    mass = _v.scalar("mass", mass, low=0.0, unit="kg")
+    jobs = _v.integer("jobs", jobs, low=1, high=1024)
+    settings = settings or HarmonicSettings(harmonics=harmonics, samples=samples)
+    if method == "eq10" and mass != 0.0:
+        raise ParameterError("mass applies to method='mhb' only; the Eq. 10 path is massless")
+    nf, na, ns = grid.shape
+    cl = _v.integer("chunk_loads", chunk_loads, low=1)
+    ca = na if chunk_amplitudes is None else _v.integer("chunk_amplitudes", chunk_amplitudes, low=1)
+    chunks = [(a0, min(a0 + ca, na), s0, min(s0 + cl, ns))
+              for s0 in range(0, ns, cl) for a0 in range(0, na, ca)]
+    spec = {"model": model.to_dict(), "method": method, "mass_kg": mass,
+            "settings": settings.to_dict(), "frequency_hz": grid.frequency_hz.tolist(),
+            "amplitude_m": grid.amplitude_m.tolist(), "static_load_n": grid.static_load_n.tolist(),
+            "chunks": chunks, "version": __version__}
+    key = hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()
+    store = _Checkpoint(checkpoint, key) if checkpoint is not None else None
+    created = _creation_time(store)
+
+    out = {f: np.empty(grid.shape, dtype=bool if f in ("converged", "lift_off", "stuck") else float)
+           for f in _FIELDS}
+    results = {}
+    todo = []
+    for i, c in enumerate(chunks):
+        got = store.load(i) if store else None
+        if got is not None:
+            results[i] = got
+        else:
+            todo.append(i)
+    bar = _Progress(len(chunks), enabled=progress)
+    bar.update(len(results))
+    args = [(i, model, grid, method, mass, settings, chunks[i]) for i in todo]
+
+    def finish(i, res):
+        results[i] = res
+        if store:
+            store.save(i, res)
+        bar.update(1)
+
+    if executor is not None:
+        futures = [(a[0], executor.submit(_solve_chunk, *a[1:])) for a in args]
+        for i, fut in futures:
+            finish(i, fut.result())
+    elif jobs > 1 and len(args) > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = [(a[0], pool.submit(_solve_chunk, *a[1:])) for a in args]
+            for i, fut in futures:
+                finish(i, fut.result())
+    else:
+        for a in args:
+            finish(a[0], _solve_chunk(*a[1:]))
+    bar.close()
+
+    for i, (a0, a1, s0, s1) in enumerate(chunks):
+        for f in _FIELDS:
+            out[f][:, a0:a1, s0:s1] = results[i][f]
+    st = settings.to_dict() if method == "mhb" else {}
+    st["mass_kg"] = mass
+    meta = {"package": "foilcoeffs", "package_version": __version__, "created_utc": created,
+            "build_key": key, "definition": "K + i*omega*C = G1/X1; amplitude = half peak-to-peak "
+            "tip displacement; static load = mean bump force"}
+    return CoefficientTable(frequency_hz=grid.frequency_hz, amplitude_m=grid.amplitude_m,
+                            static_load_n=grid.static_load_n, method=method, model=model,
+                            settings=st, metadata=meta, **out)
+
+
+def _solve_chunk(model: BumpModel, grid: TableGrid, method, mass, settings, chunk):
+    """Solve one (amplitude block x load block) over all frequencies."""
+    a0, a1, s0, s1 = chunk
+    amp = grid.amplitude_m[a0:a1]
+    load = grid.static_load_n[s0:s1]
+    omega = 2.0 * np.pi * grid.frequency_hz
+    A, F = np.meshgrid(amp, load, indexing="ij")
+    shape = (omega.size,) + A.shape
+    if method == "eq10":
+        k, cw = energy_coefficients(model, F, A, 1.0, on_lift_off="nan")
+        stuck = A <= stick_amplitude(model, F)
+        lifted = ~stuck & (A >= liftoff_amplitude(model, F))
+        res = {"stiffness": np.broadcast_to(k, shape), "damping": cw / omega[:, None, None],
+               "converged": np.ones(shape, bool), "lift_off": np.broadcast_to(lifted, shape),
+               "stuck": np.broadcast_to(stuck, shape), "residual": np.zeros(shape)}
+        return {f: np.ascontiguousarray(v) for f, v in res.items()}
+
+    res = {f: np.empty(shape, dtype=bool if f in ("converged", "lift_off", "stuck") else float)
+           for f in _FIELDS}
+    if mass == 0.0:
+        sol = solve_amplitude_batch(model, 0.0, F.ravel(), A.ravel(), omega[0], settings=settings)
+        k, c0 = sol.equivalent_coefficients()
+        cw = (c0 * omega[0]).reshape(A.shape)
+        for f, v in (("stiffness", k.reshape(A.shape)), ("converged", sol.converged),
+                     ("lift_off", sol.lift_off), ("stuck", sol.stuck), ("residual", sol.residual)):
+            res[f][:] = np.reshape(v, A.shape)
+        res["damping"][:] = cw / omega[:, None, None]
+    else:
+        y = None
+        for i, w in enumerate(omega):
+            sol = solve_amplitude_batch(model, mass, F.ravel(), A.ravel(), w, settings=settings,
+                                        initial=y)
+            if y is not None and not sol.converged.all():
+                retry = solve_amplitude_batch(model, mass, F.ravel(), A.ravel(), w, settings=settings)
+                sol = _better(sol, retry)
+            k, c = sol.equivalent_coefficients()
+            res["stiffness"][i] = k.reshape(A.shape)
+            res["damping"][i] = c.reshape(A.shape)
+            for f in ("converged", "lift_off", "stuck", "residual"):
+                res[f][i] = getattr(sol, f).reshape(A.shape)
+            y = _unknowns(sol)
+    stuck = res["stuck"]
+    res["stiffness"][stuck] = model.k1
+    res["damping"][stuck] = 0.0
+    return res
+
+
+def _unknowns(sol):
+    z = sol.coefficients
+    return np.concatenate([z[:, :2], z[:, 3:], sol.excitation], axis=1)
+
+
+def _better(a, b):
+    """Point-wise pick of the solution with the smaller residual."""
+    from .harmonic import BatchSolution
+    pick = b.residual < a.residual
+    kw = {}
+    for f in BatchSolution.__dataclass_fields__:
+        va, vb = getattr(a, f), getattr(b, f)
+        kw[f] = np.where(pick[:, None] if va.ndim == 2 else pick, vb, va)
+    return BatchSolution(**kw)
+
+
+def cross_check(mhb, eq10):
+    """Compare an MHB and an Eq. 10 table where both apply.
+
+    Cells count where the MHB table is massless and converged, and both are
+    friction-active and clear of lift-off.  Relative deviations of ``K`` and
+    ``C`` (MHB over Eq. 10 minus one).
+
+    Parameters
+    ----------
+    mhb, eq10 : CoefficientTable
+        Tables on the same grid.
+
+    Returns
+    -------
+    dict
+        ``cells``, ``max_abs_dev_k``, ``max_abs_dev_c``, ``median_abs_dev_k``,
+        ``median_abs_dev_c`` and the coordinates of the worst C cell.
+    """
+    for ax in ("frequency_hz", "amplitude_m", "static_load_n"):
+        if not np.array_equal(getattr(mhb, ax), getattr(eq10, ax)):
+            raise ParameterError(f"tables differ on axis {ax}; cross_check needs the same grid")
+    if mhb.settings.get("mass_kg", 0.0) != 0.0:
+        raise ParameterError("cross_check needs a massless MHB table (mass_kg = 0)")
+    ok = (mhb.converged & ~mhb.lift_off & ~mhb.stuck & ~eq10.lift_off & ~eq10.stuck)
+    dk = np.abs(mhb.stiffness / eq10.stiffness - 1.0)
+    dc = np.abs(mhb.damping / eq10.damping - 1.0)
+    if not ok.any():
+        return {"cells": 0}
+    worst = np.unravel_index(np.argmax(np.where(ok, dc, -1.0)), ok.shape)
+    return {"cells": int(ok.sum()), "max_abs_dev_k": float(dk[ok].max()),
+            "max_abs_dev_c": float(dc[ok].max()), "median_abs_dev_k": float(np.median(dk[ok])),
+            "median_abs_dev_c": float(np.median(dc[ok])),
+            "worst_c_cell": {"frequency_hz": float(mhb.frequency_hz[worst[0]]),
+                             "amplitude_m": float(mhb.amplitude_m[worst[1]]),
+                             "static_load_n": float(mhb.static_load_n[worst[2]])}}
+
+
+# -- checkpoints, progress, reproducible time stamps ------------------------------------
+
+def _creation_time(store):
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    if epoch is not None:
+        t = datetime.fromtimestamp(int(epoch), tz=timezone.utc)
+        return t.strftime("%Y-%m-%dT%H:%M:%SZ")
+    if store is not None:
+        return store.created
+    return datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def atomic_write_bytes(path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file and a rename."""
+    path = os.fspath(path)
+    d = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=os.path.basename(path))
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+class _Checkpoint:
+    """Directory of finished chunks keyed by the hash of the build arguments."""
+
+    def __init__(self, path, key):
+        self.path = os.fspath(path)
+        os.makedirs(self.path, exist_ok=True)
+        manifest = os.path.join(self.path, "manifest.json")
+        if os.path.exists(manifest):
+            with open(manifest) as fh:
+                info = json.load(fh)
+            if info.get("build_key") != key:
+                raise ParameterError(
+                    f"checkpoint directory {self.path} belongs to a different build "
+                    f"(key {info.get('build_key', '?')[:12]}..., this build {key[:12]}...); "
+                    "use another directory or delete it")
+            self.created = info["created_utc"]
+        else:
+            self.created = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+            atomic_write_bytes(manifest, json.dumps({"build_key": key, "created_utc": self.created},
+                                                    indent=1).encode())
+
+    def _file(self, i):
+        return os.path.join(self.path, f"chunk_{i:05d}.npz")
+
+    def load(self, i):
+        f = self._file(i)
+        if not os.path.exists(f):
+            return None
+        with np.load(f) as z:
+            return {k: z[k] for k in _FIELDS}
+
+    def save(self, i, res):
+        import io
+        buf = io.BytesIO()
+        np.savez(buf, **{k: res[k] for k in _FIELDS})
+        atomic_write_bytes(self._file(i), buf.getvalue())
+
+
+class _Progress:
+    """Minimal progress bar on stderr, drawn only on a terminal."""
+
+    def __init__(self, total, enabled=True):
+        self.total, self.done = total, 0
+        self.on = enabled and hasattr(sys.stderr, "isatty") and sys.stderr.isatty()
+        self.t0 = time.perf_counter()
+
+    def update(self, n):
+        self.done += n
+        if self.on:
+            frac = self.done / max(self.total, 1)
+            bar = "#" * int(30 * frac)
+            sys.stderr.write(f"\r  [{bar:<30}] {self.done}/{self.total} chunks "
+                             f"{time.perf_counter() - self.t0:6.1f} s")
+            sys.stderr.flush()
+
+    def close(self):
+        if self.on:
+            sys.stderr.write("\n")
+            sys.stderr.flush()

@@ -1,0 +1,137 @@
+"""Grid specification of a coefficient table: frequency x amplitude x static load.
+
+The default grid (:meth:`TableGrid.default`) is sized for the nominal preset
+``BumpModel.swanson2006()``:
+
+* ``frequency_hz``: 40 values, geometric from 5 Hz to 2 kHz (bearing
+  whirl and rotor speeds from slow roll to about 120 krpm);
+* ``amplitude_m``: 30 values, geometric from 0.1 um to 200 um, which spans,
+  at every load, the stuck range (below ``gamma_mu F0 / k1``: 0.37 um at
+  10 N, 18 um at 500 N), the friction-active range and, for light loads,
+  lift-off (``F0 / k_L``: 9.5 um at 10 N, 0.47 mm at 500 N);
+* ``static_load_n``: 15 values, geometric from 10 N to 500 N per bump
+  (Swanson's studies use 50-400 N).
+
+Axes are given on the command line as ``START:STOP:N`` (``N`` geometrically
+spaced values, the natural spacing for positive quantities spanning
+decades), ``lin:START:STOP:N`` (linear), or a comma-separated list.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ParameterError
+
+__all__ = ["TableGrid", "parse_axis", "AXES"]
+
+#: Axis names, in the order of the table's array dimensions.
+AXES = ("frequency_hz", "amplitude_m", "static_load_n")
+
+
+def _check_axis(name: str, values) -> np.ndarray:
+    try:
+        a = np.array(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"axis {name} must be a sequence of numbers, got {values!r}") from None
+    if a.ndim != 1 or a.size == 0:
+        raise ParameterError(f"axis {name} must be a non-empty 1-D sequence, got shape {a.shape}")
+    bad = np.nonzero(~np.isfinite(a))[0]
+    if bad.size:
+        raise ParameterError(f"axis {name} must be finite; value {a[bad[0]]!r} at index {bad[0]}")
+    bad = np.nonzero(a <= 0.0)[0]
+    if bad.size:
+        raise ParameterError(f"axis {name} must be positive; value {a[bad[0]]!r} at index {bad[0]}")
+    bad = np.nonzero(np.diff(a) <= 0.0)[0]
+    if bad.size:
+        i = bad[0] + 1
+        raise ParameterError(
+            f"axis {name} must be strictly increasing; value {a[i]!r} at index {i} "
+            f"follows {a[i - 1]!r}")
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class TableGrid:
+    """Validated axes of a coefficient table.
+
+    Parameters
+    ----------
+    frequency_hz : array_like
+        Excitation frequencies (Hz), strictly increasing, positive, finite.
+    amplitude_m : array_like
+        Displacement amplitudes, half peak-to-peak (m), same rules.
+    static_load_n : array_like
+        Mean bump forces (N), same rules.
+    """
+
+    frequency_hz: np.ndarray
+    amplitude_m: np.ndarray
+    static_load_n: np.ndarray
+
+    def __post_init__(self):
+        for name in AXES:
+            object.__setattr__(self, name, _check_axis(name, getattr(self, name)))
+
+    @classmethod
+    def default(cls) -> "TableGrid":
+        """The documented default grid for the nominal preset (40 x 30 x 15)."""
+        return cls(np.geomspace(5.0, 2000.0, 40), np.geomspace(1e-7, 2e-4, 30),
+                   np.geomspace(10.0, 500.0, 15))
+
+    @property
+    def shape(self) -> tuple[int, int, int]:
+        """``(n_frequency, n_amplitude, n_static_load)``."""
+        return (self.frequency_hz.size, self.amplitude_m.size, self.static_load_n.size)
+
+    @property
+    def size(self) -> int:
+        """Number of cells."""
+        return int(np.prod(self.shape))
+
+    def __eq__(self, other):
+        return isinstance(other, TableGrid) and all(
+            np.array_equal(getattr(self, a), getattr(other, a)) for a in AXES)
+
+    __hash__ = None
+
+
+def parse_axis(name: str, text: str) -> np.ndarray:
+    """Parse a command-line axis: ``START:STOP:N``, ``lin:START:STOP:N`` or ``a,b,c``.
+
+    Parameters
+    ----------
+    name : str
+        Axis name, for error messages.
+    text : str
+        The specification.
+
+    Returns
+    -------
+    ndarray
+        Validated axis values (unit of the axis).
+    """
+    t = text.strip()
+    try:
+        if ":" in t:
+            parts = t.split(":")
+            linear = parts[0].lower() == "lin"
+            if linear:
+                parts = parts[1:]
+            if len(parts) != 3:
+                raise ValueError
+            start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
+            if n < 1:
+                raise ValueError
+            values = np.linspace(start, stop, n) if linear else (
+                np.geomspace(start, stop, n) if start > 0 and stop > 0 else [start, stop])
+        else:
+            values = [float(v) for v in t.split(",")]
+    except ValueError:
+        raise ParameterError(
+            f"cannot parse axis {name} from {text!r}; expected START:STOP:N (geometric), "
+            "lin:START:STOP:N, or a comma-separated list") from None
+    return _check_axis(name, values)
