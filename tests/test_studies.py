@@ -1,0 +1,118 @@
+"""Swanson 2006's qualitative claims (Figs. 6-11) as checks on the nominal preset,
+and harmonic balance against time integration (Fig. 6)."""
+
+import numpy as np
+import pytest
+
+from foilcoeffs import BumpModel, CoulombModel, NOMINAL_MASS_KG
+from foilcoeffs.continuation import frequency_response
+from foilcoeffs.harmonic import HarmonicSettings, aft
+from foilcoeffs.studies import PAPER_OMEGA, STUDIES, run_study, study_peaks
+from foilcoeffs.timeint import coulomb_time_response, steady_state
+
+NOMINAL = BumpModel.swanson2006()
+M = NOMINAL_MASS_KG
+
+#: The issue's agreement criterion between MHB (4 harmonics) and the
+#: integrated steady state; measured worst case 0.45 % (truncation).
+MHB_VS_TIME_RTOL = 0.005
+
+
+@pytest.fixture(scope="module")
+def peaks():
+    return {name: study_peaks(run_study(name)) for name in STUDIES}
+
+
+def test_all_study_points_converge_without_lift_off(peaks):
+    for name, p in peaks.items():
+        assert p.converged.all(), name
+        assert not p.lift_off.any(), name
+
+
+def test_finite_resonance(peaks):
+    """Criterion 1: the bump passes resonance with a finite amplitude, far below
+    what the locked (undamped, k1) system would reach on the same grid."""
+    df = frequency_response(NOMINAL, M, 100.0, 10.0, PAPER_OMEGA, method="batch")
+    locked = 10.0 / np.abs(NOMINAL.k1 - M * PAPER_OMEGA**2)
+    assert df.amplitude.max() < 0.05 * locked.max()
+    assert np.isfinite(df.amplitude).all()
+
+
+def test_static_load_trend(peaks):
+    """Fig. 8: at constant 5 N, higher static load -> larger resonant amplitude."""
+    p = peaks["static_load"]
+    assert np.all(np.diff(p.peak_amplitude) > 0)
+    # ... because the friction element is active over less of the sweep.
+    assert np.all(np.diff(p.max_friction_amplitude) < 0)
+
+
+def test_dynamic_load_trend_and_softening(peaks):
+    """Fig. 9: larger dynamic load -> larger response and friction motion, and
+    a lower resonance frequency (softening)."""
+    p = peaks["dynamic_load"]
+    assert np.all(np.diff(p.peak_amplitude) > 0)
+    assert np.all(np.diff(p.max_friction_amplitude) > 0)
+    assert np.all(np.diff(p.peak_omega) < 0)
+
+
+def test_intermediate_gamma_mu_is_best(peaks):
+    """Fig. 10: the smallest and largest gamma_mu give larger peaks than an
+    intermediate value."""
+    p = peaks["gamma_mu"].set_index("value").peak_amplitude
+    best = p.idxmin()
+    assert best not in (min(p.index), max(p.index))
+    assert p[0.15] > p[best] and p[0.4] > p[best]
+
+
+def test_stiffness_ratio_trend(peaks):
+    """Fig. 11: lowest k1/k2 -> highest amplitude; stiffer system -> higher resonance."""
+    p = peaks["stiffness_ratio"]
+    assert np.all(np.diff(p.peak_amplitude) < 0)
+    assert np.all(np.diff(p.peak_omega) > 0)
+
+
+def test_lift_off_near_twenty_percent():
+    """Fig. 9 text: about 20 % dynamic/static is the largest load without lift-off."""
+    lifted = {}
+    for f1 in (15.0, 19.0, 22.0, 25.0, 30.0):
+        df = frequency_response(NOMINAL, M, 100.0, f1, PAPER_OMEGA, method="batch")
+        lifted[f1] = bool(df.lift_off.any())
+    assert not lifted[15.0] and not lifted[19.0]
+    assert lifted[25.0] and lifted[30.0]
+
+
+def test_coulomb_grows_where_bump_stays_bounded():
+    """Eq. 2 discussion: Coulomb + spring is unbounded at resonance once it slides."""
+    k, m, f1 = NOMINAL.series_stiffness, M, 10.0
+    wn = np.sqrt(k / m)
+    c = CoulombModel(k, slip_force=0.5 * f1)          # 4 Fd / pi = 6.4 N < F1
+    r = coulomb_time_response(c, m, f1, wn, 400 * 2 * np.pi / wn)
+    n = r.x.size
+    early, late = np.abs(r.x[: n // 4]).max(), np.abs(r.x[3 * n // 4:]).max()
+    assert late > 2.5 * early                        # keeps growing, about linearly
+    df = frequency_response(NOMINAL, m, 100.0, f1, PAPER_OMEGA, method="batch")
+    assert df.converged.all() and df.amplitude.max() < 1e-5
+
+
+def _mhb_initial_state(df, omega):
+    z = df[[c for c in df.columns if c[0] == "X"]].to_numpy()
+    n = (z.shape[1] - 1) // 2
+    x2 = aft(NOMINAL, z, HarmonicSettings(harmonics=n), jacobian=False).x2[:, 0]
+    k = np.arange(1, n + 1)
+    return z[:, 0] + z[:, 1::2].sum(axis=1), (z[:, 2::2] * k).sum(axis=1) * omega, x2
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("f0, f1", [(100.0, 10.0), (100.0, 19.0)], ids=["100N-10N", "100N-19N"])
+def test_mhb_matches_time_integration(f0, f1):
+    """Steady states integrated in time, started from the MHB state (the model
+    has no viscous damping, so a stuck transient would never decay)."""
+    omega = np.linspace(50.0, 900.0, 35)
+    df = frequency_response(NOMINAL, M, f0, f1, omega, method="batch")
+    ss = steady_state(NOMINAL, M, f0, f1, omega, initial=_mhb_initial_state(df, omega),
+                      cycles=60, record_cycles=4, steps_per_cycle=256)
+    ok = df.converged.to_numpy() & ~df.lift_off.to_numpy()
+    assert ok.sum() > 30
+    np.testing.assert_allclose(ss.amplitude[ok], df.amplitude.to_numpy()[ok], rtol=MHB_VS_TIME_RTOL)
+    np.testing.assert_allclose(ss.friction_amplitude[ok], df.friction_amplitude.to_numpy()[ok],
+                               rtol=0.1, atol=0.02 * df.friction_amplitude.max())
