@@ -1,0 +1,129 @@
+"""``foilcoeffs bench``: throughput of the hot paths beside baselines run in the same process.
+
+Machines here are shared and noisy, so every figure is printed with a
+baseline measured in the same run and the ratio between them; quote the
+ratios.  Each timing is the best of a few repeats.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .baseline import baseline_harmonic_balance, baseline_sweep
+from .build import build_table
+from .continuation import describing_function_guess, frequency_response
+from .forcelaw import NOMINAL_MASS_KG, BumpModel
+from .grid import TableGrid
+from .harmonic import solve_batch
+from .studies import PAPER_OMEGA
+from .timeint import sine_sweep, stuck_periodic_state, sweep_envelope
+
+__all__ = ["run_bench", "format_rows"]
+
+
+def _best(fn, repeat):
+    best, out = np.inf, None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+def _row(name, value, unit, baseline=None, baseline_name="", target=""):
+    ratio = None if baseline in (None, 0) else value / baseline
+    return {"name": name, "value": value, "unit": unit, "baseline": baseline,
+            "baseline_name": baseline_name, "ratio": ratio, "target": target}
+
+
+def run_bench(quick: bool = False) -> list[dict]:
+    """Run every benchmark; returns rows (name, value, unit, baseline, ratio, target).
+
+    Parameters
+    ----------
+    quick : bool
+        Fewer repeats and smaller baselines (for a smoke run).
+    """
+    rep = 1 if quick else 3
+    model = BumpModel.swanson2006()
+    m = NOMINAL_MASS_KG
+    rows = []
+
+    # Force law: 10,000 histories of 512 samples.
+    rng = np.random.default_rng(0)
+    x = 5e-5 + 2e-5 * np.sin(np.linspace(0, 4 * np.pi, 512)) * rng.uniform(0.2, 1.0, (10_000, 1))
+    t, _ = _best(lambda: model.force(x), rep)
+    rows.append(_row("force law, 10,000 x 512 samples", t * 1e3, "ms", target="well under 1000 ms"))
+
+    # Swanson's 171-point sweep: batch, sequential continuation, and the plain baseline.
+    w = PAPER_OMEGA
+    tb, dfb = _best(lambda: frequency_response(model, m, 100.0, 10.0, w, method="batch"), rep)
+    ts, dfs = _best(lambda: frequency_response(model, m, 100.0, 10.0, w), rep)
+    t0 = time.perf_counter()
+    _, ok0 = baseline_sweep(model, m, 100.0, 10.0, w[::4] if quick else w)
+    base_rate = ok0.sum() / (time.perf_counter() - t0)
+    rows.append(_row("MHB sweep 171 pts (batch), converged pts/s", dfb.converged.sum() / tb, "pts/s",
+                     base_rate, "per-point scipy root + FD Jacobian + Python-loop Eq. 4",
+                     ">= 10,000 pts/s and >= 75x"))
+    rows.append(_row("MHB sweep 171 pts (sequential continuation), converged pts/s",
+                     dfs.converged.sum() / ts, "pts/s", base_rate, "same baseline"))
+
+    # 10,000 independent points (omega, F0, F1).
+    n = 2_000 if quick else 10_000
+    wr = rng.uniform(50.0, 900.0, n)
+    f0 = rng.uniform(50.0, 400.0, n)
+    f1 = rng.uniform(0.01, 0.15, n) * f0
+    guess = describing_function_guess(model, m, f0, f1, wr, 4)
+    tt, sol = _best(lambda: solve_batch(model, m, f0, f1, wr, initial=guess), 1 if quick else 2)
+    nb = 10 if quick else 30
+    t0 = time.perf_counter()
+    okb = sum(baseline_harmonic_balance(model, m, f0[i], f1[i], wr[i])[2] for i in range(nb))
+    base_pts = okb / (time.perf_counter() - t0)
+    rows.append(_row(f"MHB batch of {n:,} independent points, converged pts/s",
+                     sol.converged.sum() / tt, "pts/s", base_pts, "same baseline, per point",
+                     ">= 10,000 pts/s and >= 75x"))
+    rows.append(_row("  converged fraction of the batch", sol.converged.mean(), "-"))
+
+    # MHB sweep against a time-integrated slow sweep of comparable accuracy.
+    dur = 20.0 if quick else 40.0
+    def timed_sweep():
+        init = stuck_periodic_state(model, m, 100.0, 10.0, 50.0)
+        return sweep_envelope(sine_sweep(model, m, 100.0, 10.0, 50.0, 900.0, dur, initial=init))
+    tsw, env = _best(timed_sweep, 1)
+    peak_err = abs(env.amplitude.max() / dfb.amplitude.max() - 1)
+    rows.append(_row(f"time-integrated {dur:.0f} s sine sweep (peak within {100 * peak_err:.1f} % of MHB)",
+                     tsw, "s", tb, "MHB batch sweep time"))
+
+    # Tables.
+    g = TableGrid.default()
+    tm, tab = _best(lambda: build_table(model, g.frequency_hz, g.amplitude_m, g.static_load_n,
+                                        method="mhb", progress=False), rep)
+    rows.append(_row(f"MHB table {g.shape[0]}x{g.shape[1]}x{g.shape[2]} = {g.size:,} cells", tm, "s",
+                     target="<= 2 s"))
+    big = (np.geomspace(5, 2000, 100), np.geomspace(1e-7, 2e-4, 100), np.geomspace(10, 500, 100))
+    te, _ = _best(lambda: build_table(model, *big, method="eq10", progress=False), rep)
+    rows.append(_row("Eq. 10 table 100x100x100 = 1,000,000 cells", te, "s", target="<= 0.2 s"))
+
+    # Lookup (single point and batch) beside scipy's RegularGridInterpolator.
+    try:
+        from ._bench_lookup import run_lookup_bench
+    except ImportError:           # pragma: no cover - lookup benchmark not available
+        run_lookup_bench = None
+    if run_lookup_bench is not None:
+        rows.extend(run_lookup_bench(tab, repeat=rep))
+    return rows
+
+
+def format_rows(rows) -> str:
+    """Plain-text table of benchmark rows."""
+    lines = [f"{'benchmark':<72} {'value':>12} {'unit':<7} {'baseline':>12} {'ratio':>9}  target"]
+    for r in rows:
+        b = "" if r.get("baseline") is None else f"{r['baseline']:12.4g}"
+        q = "" if r.get("ratio") is None else f"{r['ratio']:8.1f}x"
+        lines.append(f"{r['name']:<72} {r['value']:12.4g} {r['unit']:<7} {b:>12} {q:>9}  "
+                     f"{r.get('target', '')}")
+        if r.get("baseline_name"):
+            lines.append(f"{'':<8}baseline: {r['baseline_name']}")
+    return "\n".join(lines)
