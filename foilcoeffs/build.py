@@ -183,9 +183,11 @@ def _solve_chunk(model: BumpModel, grid: TableGrid, method, mass, settings, chun
     res = {f: np.empty(shape, dtype=bool if f in ("converged", "lift_off", "stuck") else float)
            for f in _FIELDS}
     if mass == 0.0:
-        sol = solve_amplitude_batch(model, 0.0, F.ravel(), A.ravel(), omega[0], settings=settings)
-        k, c0 = sol.equivalent_coefficients()
-        cw = (c0 * omega[0]).reshape(A.shape)
+        # omega does not enter the massless equations: solve once at 1 rad/s,
+        # so K and C*omega do not depend on the grid's frequencies at all.
+        sol = solve_amplitude_batch(model, 0.0, F.ravel(), A.ravel(), 1.0, settings=settings)
+        k, cw = sol.equivalent_coefficients()
+        cw = cw.reshape(A.shape)
         for f, v in (("stiffness", k.reshape(A.shape)), ("converged", sol.converged),
                      ("lift_off", sol.lift_off), ("stuck", sol.stuck), ("residual", sol.residual)):
             res[f][:] = np.reshape(v, A.shape)
@@ -250,8 +252,9 @@ def cross_check(mhb, eq10):
     if mhb.settings.get("mass_kg", 0.0) != 0.0:
         raise ParameterError("cross_check needs a massless MHB table (mass_kg = 0)")
     ok = (mhb.converged & ~mhb.lift_off & ~mhb.stuck & ~eq10.lift_off & ~eq10.stuck)
-    dk = np.abs(mhb.stiffness / eq10.stiffness - 1.0)
-    dc = np.abs(mhb.damping / eq10.damping - 1.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dk = np.abs(mhb.stiffness / eq10.stiffness - 1.0)
+        dc = np.abs(mhb.damping / eq10.damping - 1.0)
     if not ok.any():
         return {"cells": 0}
     worst = np.unravel_index(np.argmax(np.where(ok, dc, -1.0)), ok.shape)

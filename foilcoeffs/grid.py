@@ -40,15 +40,15 @@ def _check_axis(name: str, values) -> np.ndarray:
         raise ParameterError(f"axis {name} must be a non-empty 1-D sequence, got shape {a.shape}")
     bad = np.nonzero(~np.isfinite(a))[0]
     if bad.size:
-        raise ParameterError(f"axis {name} must be finite; value {a[bad[0]]!r} at index {bad[0]}")
+        raise ParameterError(f"axis {name} must be finite; value {float(a[bad[0]])!r} at index {bad[0]}")
     bad = np.nonzero(a <= 0.0)[0]
     if bad.size:
-        raise ParameterError(f"axis {name} must be positive; value {a[bad[0]]!r} at index {bad[0]}")
+        raise ParameterError(f"axis {name} must be positive; value {float(a[bad[0]])!r} at index {bad[0]}")
     bad = np.nonzero(np.diff(a) <= 0.0)[0]
     if bad.size:
         i = bad[0] + 1
         raise ParameterError(
-            f"axis {name} must be strictly increasing; value {a[i]!r} at index {i} "
+            f"axis {name} must be strictly increasing; value {float(a[i])!r} at index {i} "
             f"follows {a[i - 1]!r}")
     a.setflags(write=False)
     return a

@@ -1,0 +1,243 @@
+"""Table builds: definitions, flags, the MHB/Eq. 10 cross-check, scale-out and faults."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from foilcoeffs import BumpModel, ParameterError, energy_coefficients, force_driven_coefficients
+from foilcoeffs.build import build_table, cross_check
+from foilcoeffs.grid import TableGrid, parse_axis
+from foilcoeffs.harmonic import HarmonicSettings, solve_amplitude_batch
+from foilcoeffs.table import read_table
+
+NOMINAL = BumpModel.swanson2006()
+ROOT = Path(__file__).resolve().parents[1]
+SHIPPED = ROOT / "tables"
+
+SMALL = dict(frequency_hz=[5.0, 50.0, 500.0], amplitude_m=np.geomspace(5e-7, 1.5e-4, 9),
+             static_load_n=[20.0, 100.0, 400.0])
+
+
+#: Rebuilt cells against the shipped files: bit-identical on the same numpy
+#: and BLAS; 1e-10 allows another summation order in a different BLAS.
+REBUILD_RTOL = 1e-10
+
+
+@pytest.fixture(scope="module", autouse=True)
+def fixed_creation_time():
+    """Builds stamp their creation time; fix it so whole tables compare equal."""
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv("SOURCE_DATE_EPOCH", "1700000000")
+        yield
+
+
+@pytest.fixture(scope="module")
+def small_tables(fixed_creation_time):
+    return (build_table(NOMINAL, method="mhb", progress=False, **SMALL),
+            build_table(NOMINAL, method="eq10", progress=False, **SMALL))
+
+
+def test_eq10_table_is_the_closed_form(small_tables):
+    _, t = small_tables
+    w = 2 * np.pi * np.asarray(SMALL["frequency_hz"])[:, None, None]
+    k, c = energy_coefficients(NOMINAL, np.asarray(SMALL["static_load_n"])[None, None, :],
+                               SMALL["amplitude_m"][None, :, None], w, on_lift_off="nan")
+    ok = ~t.lift_off
+    np.testing.assert_allclose(t.stiffness[ok], k[ok], rtol=1e-14)
+    np.testing.assert_allclose(t.damping[ok], c[ok], rtol=1e-14)
+    assert np.all(np.isnan(t.damping[t.lift_off]))
+
+
+def test_mhb_cells_match_direct_solves(small_tables):
+    """Every converged MHB cell equals an independent per-frequency solve."""
+    t, _ = small_tables
+    for i, f in enumerate(SMALL["frequency_hz"]):
+        F, A = np.meshgrid(SMALL["static_load_n"], SMALL["amplitude_m"])
+        sol = solve_amplitude_batch(NOMINAL, 0.0, F.ravel(), A.ravel(), 2 * np.pi * f)
+        k, c = sol.equivalent_coefficients()
+        ok = (t.converged[i] & ~t.lift_off[i] & ~t.stuck[i]).ravel()
+        np.testing.assert_allclose(t.stiffness[i].ravel()[ok], k[ok], rtol=1e-12)
+        np.testing.assert_allclose(t.damping[i].ravel()[ok], c[ok], rtol=1e-12)
+
+
+def test_flags_are_consistent(small_tables):
+    t, e = small_tables
+    np.testing.assert_array_equal(t.lift_off, e.lift_off)      # MHB finds the same lift-off cells
+    np.testing.assert_array_equal(t.stuck, e.stuck)
+    assert np.all(t.stiffness[t.stuck] == NOMINAL.k1) and np.all(t.damping[t.stuck] == 0.0)
+    assert t.converged.all()
+    # C omega does not depend on frequency for the massless bump.
+    cw = t.damping * 2 * np.pi * np.asarray(SMALL["frequency_hz"])[:, None, None]
+    np.testing.assert_allclose(cw[1:][t.valid[1:]], np.broadcast_to(cw[0], cw[1:].shape)[t.valid[1:]],
+                               rtol=1e-13)
+
+
+def test_cross_check_within_justified_bound(small_tables):
+    """MHB (harmonic force, 4 harmonics) against Eq. 10 (harmonic displacement).
+
+    The bound is computed, not assumed: the waveform effect is the gap between
+    the closed-form harmonic-force and harmonic-displacement loops, and the
+    truncation effect is bounded by twice the 4-vs-8-harmonic difference.
+    """
+    mhb, eq10 = small_tables
+    cc = cross_check(mhb, eq10)
+    assert cc["cells"] > 10
+    ok = mhb.valid & ~mhb.stuck
+    F = np.broadcast_to(np.asarray(SMALL["static_load_n"])[None, None, :], ok.shape)[ok]
+    A = np.broadcast_to(SMALL["amplitude_m"][None, :, None], ok.shape)[ok]
+    k_d, c_d = energy_coefficients(NOMINAL, F, A, 1.0)
+    k_f, c_f, _ = force_driven_coefficients(NOMINAL, F, A, 1.0)
+    s8 = solve_amplitude_batch(NOMINAL, 0.0, F, A, 1.0, settings=HarmonicSettings(8, 512))
+    s4 = solve_amplitude_batch(NOMINAL, 0.0, F, A, 1.0)
+    k8, c8 = s8.equivalent_coefficients()
+    k4, c4 = s4.equivalent_coefficients()
+    bound_k = np.max(np.abs(k_f / k_d - 1)) + 2 * np.max(np.abs(k4 / k8 - 1))
+    bound_c = np.max(np.abs(c_f / c_d - 1)) + 2 * np.max(np.abs(c4 / c8 - 1))
+    assert cc["max_abs_dev_k"] <= bound_k
+    assert cc["max_abs_dev_c"] <= bound_c
+    assert bound_c < 0.5 and bound_k < 0.25      # the bound itself stays informative
+
+
+def test_mass_changes_frequency_dependence():
+    t0 = build_table(NOMINAL, [10.0, 300.0], [2e-5], [100.0], method="mhb", progress=False)
+    t1 = build_table(NOMINAL, [10.0, 300.0], [2e-5], [100.0], method="mhb", mass=2.0, progress=False)
+    assert t1.converged.all()
+    cw0 = t0.damping[:, 0, 0] * 2 * np.pi * np.array([10.0, 300.0])
+    cw1 = t1.damping[:, 0, 0] * 2 * np.pi * np.array([10.0, 300.0])
+    assert cw0[0] == pytest.approx(cw0[1], rel=1e-13)
+    assert abs(cw1[1] / cw1[0] - 1) > 1e-3            # inertia reshapes the harmonics
+    assert cw1[0] == pytest.approx(cw0[0], rel=1e-2)  # negligible at 10 Hz
+
+
+def test_jobs_give_identical_bits(small_tables):
+    t, _ = small_tables
+    t2 = build_table(NOMINAL, method="mhb", progress=False, jobs=2, **SMALL)
+    assert t2 == t
+
+
+def test_dask_local_cluster_identical(small_tables):
+    distributed = pytest.importorskip("dask.distributed")
+    t, _ = small_tables
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        t2 = build_table(NOMINAL, method="mhb", progress=False, executor=client, **SMALL)
+    assert t2 == t
+    np.testing.assert_array_equal(t2.damping, t.damping)
+
+
+@pytest.mark.parametrize("axis, values, match", [
+    ("frequency_hz", [1.0, 1.0], r"axis frequency_hz must be strictly increasing; value 1.0 at index 1"),
+    ("amplitude_m", [1e-6, -1e-6], r"axis amplitude_m must be positive; value -1e-06 at index 1"),
+    ("static_load_n", [10.0, np.inf], r"axis static_load_n must be finite; value inf at index 1"),
+    ("static_load_n", [], r"axis static_load_n must be a non-empty 1-D sequence"),
+], ids=["not-increasing", "negative", "inf", "empty"])
+def test_grid_errors(axis, values, match):
+    kw = dict(frequency_hz=[1.0], amplitude_m=[1e-6], static_load_n=[10.0])
+    kw[axis] = values
+    with pytest.raises(ParameterError, match=match):
+        TableGrid(**kw)
+
+
+def test_parse_axis():
+    np.testing.assert_allclose(parse_axis("f", "1:100:3"), [1.0, 10.0, 100.0])
+    np.testing.assert_allclose(parse_axis("f", "lin:1:3:3"), [1.0, 2.0, 3.0])
+    np.testing.assert_allclose(parse_axis("f", "1,5,7"), [1.0, 5.0, 7.0])
+    with pytest.raises(ParameterError, match="cannot parse axis f from 'a:b'"):
+        parse_axis("f", "a:b")
+
+
+def test_bad_build_arguments():
+    with pytest.raises(ParameterError, match="method must be one of"):
+        build_table(NOMINAL, [1.0], [1e-6], [10.0], method="fem")
+    with pytest.raises(ParameterError, match="mass applies to method='mhb' only"):
+        build_table(NOMINAL, [1.0], [1e-6], [10.0], method="eq10", mass=1.0)
+    with pytest.raises(ParameterError, match="jobs = 0 is out of range"):
+        build_table(NOMINAL, [1.0], [1e-6], [10.0], jobs=0)
+
+
+# -- shipped tables -------------------------------------------------------------------
+
+@pytest.mark.parametrize("method", ["mhb", "eq10"])
+def test_shipped_table_slice_rebuilds(method):
+    path = SHIPPED / f"swanson2006_{method}.json"
+    shipped = read_table(path)
+    g = TableGrid.default()
+    np.testing.assert_array_equal(shipped.frequency_hz, g.frequency_hz)
+    fi, si = [0, 17, 39], [0, 7, 14]
+    part = build_table(NOMINAL, g.frequency_hz[fi], g.amplitude_m, g.static_load_n[si],
+                       method=method, progress=False)
+    sub = np.ix_(fi, range(g.amplitude_m.size), si)
+    np.testing.assert_array_equal(part.converged, shipped.converged[sub])
+    np.testing.assert_array_equal(part.lift_off, shipped.lift_off[sub])
+    np.testing.assert_array_equal(part.stuck, shipped.stuck[sub])
+    np.testing.assert_allclose(part.stiffness, shipped.stiffness[sub], rtol=REBUILD_RTOL)
+    np.testing.assert_allclose(part.damping, shipped.damping[sub], rtol=REBUILD_RTOL)
+    csv = read_table(SHIPPED / f"swanson2006_{method}.csv")
+    assert csv == shipped
+
+
+# -- checkpoint / resume after a real kill ----------------------------------------------
+
+RESUME_ARGS = ["build", "--method", "mhb", "--mass", "0.3", "--frequency-hz", "20:400:12",
+               "--amplitude-m", "1e-6:1e-4:8", "--static-load-n", "20:400:10", "--formats", "json",
+               "--keep-checkpoint", "--quiet"]
+
+
+def _run(out, env, **kw):
+    return subprocess.Popen([sys.executable, "-m", "foilcoeffs", *RESUME_ARGS, "--out", str(out)],
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, **kw)
+
+
+@pytest.mark.slow
+def test_resume_after_sigkill_is_byte_identical(tmp_path):
+    env = dict(os.environ, SOURCE_DATE_EPOCH="1700000000")
+    ref = tmp_path / "ref"
+    p = _run(ref, env)
+    assert p.wait(timeout=300) == 0, p.stderr.read().decode()
+
+    out = tmp_path / "killed"
+    ck = out / ".checkpoint-swanson2006-mhb"
+    p = _run(out, env)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(ck.glob("chunk_*.npz"))) < 3:
+        time.sleep(0.05)
+    p.send_signal(signal.SIGKILL)
+    p.wait(timeout=30)
+    done = {f.name: f.stat().st_mtime_ns for f in ck.glob("chunk_*.npz")}
+    assert 3 <= len(done) < 10, "kill did not land mid-build"
+    assert not (out / "swanson2006_mhb.json").exists()
+    p = _run(out, env)
+    assert p.wait(timeout=300) == 0, p.stderr.read().decode()
+    # Finished chunks were reused, not recomputed or rewritten.
+    for name, mtime in done.items():
+        assert (ck / name).stat().st_mtime_ns == mtime
+    assert (out / "swanson2006_mhb.json").read_bytes() == (ref / "swanson2006_mhb.json").read_bytes()
+
+
+@pytest.mark.slow
+def test_sigint_keeps_chunks_and_says_so(tmp_path):
+    env = dict(os.environ, SOURCE_DATE_EPOCH="1700000000")
+    out = tmp_path / "int"
+    ck = out / ".checkpoint-swanson2006-mhb"
+    p = _run(out, env)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(ck.glob("chunk_*.npz"))) < 2:
+        time.sleep(0.05)
+    p.send_signal(signal.SIGINT)
+    assert p.wait(timeout=60) == 130
+    assert "rerun the same command to resume" in p.stderr.read().decode()
+    assert len(list(ck.glob("chunk_*.npz"))) >= 2
+
+
+def test_checkpoint_of_another_build_is_refused(tmp_path):
+    build_table(NOMINAL, [1.0], [1e-6], [10.0], method="eq10", progress=False, checkpoint=tmp_path)
+    with pytest.raises(ParameterError, match="belongs to a different build"):
+        build_table(NOMINAL, [2.0], [1e-6], [10.0], method="eq10", progress=False,
+                    checkpoint=tmp_path)
