@@ -150,7 +150,7 @@ def _from_points(pts) -> BatchSolution:
 
 
 def describing_function_guess(model: BumpModel, mass, static_load, dynamic_load, omega,
-                              harmonics: int, *, branch: str = "upper", grid: int = 96):
+                              harmonics: int, *, branch: str = "upper", grid: int = 64):
     """Starting coefficients from the closed-form describing function (m).
 
     Solves ``A |K(A) - M w^2 + i w C(A)| = F1`` for the amplitude ``A``
@@ -181,6 +181,18 @@ def describing_function_guess(model: BumpModel, mass, static_load, dynamic_load,
     m, f0, f1, w = np.broadcast_arrays(*(np.asarray(v, dtype=float).ravel()
                                          for v in (mass, static_load, dynamic_load, omega)))
     x_st = stick_amplitude(model, f0)
+    den = model.k1 - m * w**2
+    a_stuck = np.abs(f1 / np.where(den == 0, 1e-3 * model.k1, den))
+    # Where the linear stuck response stays inside the stick band it is the
+    # exact solution (for the node loaded from rest): no search needed.
+    stuck_ok = a_stuck <= x_st
+    if stuck_ok.all():
+        return _guess_coefficients(model, m, f0, f1, w, a_stuck, True, harmonics)
+    act = ~stuck_ok
+    z = np.empty((f0.size, 2 * harmonics + 1))
+    z[stuck_ok] = _guess_coefficients(model, m[stuck_ok], f0[stuck_ok], f1[stuck_ok], w[stuck_ok],
+                                      a_stuck[stuck_ok], True, harmonics)
+    m, f0, f1, w, x_st, a_stuck = m[act], f0[act], f1[act], w[act], x_st[act], a_stuck[act]
     x_lo = liftoff_amplitude(model, f0)
     s = np.linspace(0.0, 1.0, grid)
     amps = x_st[:, None] * (0.999 * x_lo / x_st)[:, None] ** s[None, :] * 1.0001
@@ -197,16 +209,20 @@ def describing_function_guess(model: BumpModel, mass, static_load, dynamic_load,
     t = np.where(has, h0 / np.where(h0 - h1 == 0, 1.0, h0 - h1), 0.0)
     a = np.where(has, amps[r, p] * (amps[r, p + 1] / amps[r, p]) ** t, np.nan)
     # Stuck response where no active amplitude fits.
-    den = model.k1 - m * w**2
-    a_stuck = np.abs(f1 / np.where(den == 0, 1e-3 * model.k1, den))
     use_stuck = ~has
     a = np.where(use_stuck, np.minimum(a_stuck, 0.999 * x_lo), a)
+    z[act] = _guess_coefficients(model, m, f0, f1, w, a, use_stuck, harmonics)
+    return z
+
+
+def _guess_coefficients(model, m, f0, f1, w, a, stuck, harmonics):
     kk, cc = energy_coefficients(model, f0, a, w, on_lift_off="nan")
-    kk = np.where(use_stuck, model.k1, kk)
-    cc = np.where(use_stuck, 0.0, cc)
+    kk = np.where(stuck, model.k1, kk)
+    cc = np.where(stuck, 0.0, cc)
     x1 = f1 / (kk - m * w**2 + 1j * w * cc)
     x_max, x_min = loop_corners(model, f0, a)
-    x0 = np.where(a <= x_st, (f0 + model.k1 * a) / model.loading_stiffness - a, 0.5 * (x_max + x_min))
+    x0 = np.where(a <= stick_amplitude(model, f0),
+                  (f0 + model.k1 * a) / model.loading_stiffness - a, 0.5 * (x_max + x_min))
     z = np.zeros((f0.size, 2 * harmonics + 1))
     z[:, 0] = x0
     z[:, 1] = x1.real

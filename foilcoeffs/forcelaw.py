@@ -293,7 +293,8 @@ class PlayState(NamedTuple):
     slope: np.ndarray
 
 
-def play(model: BumpModel, x1: np.ndarray, x2_0: np.ndarray, sources: bool = True) -> PlayState:
+def play(model: BumpModel, x1: np.ndarray, x2_0: np.ndarray, sources: bool = True,
+         time_axis: int = 1) -> PlayState:
     """Node response to a batch of histories, vectorised over the batch.
 
     Equal, sample for sample, to repeated :func:`eq3_step`.  Two exact
@@ -307,37 +308,47 @@ def play(model: BumpModel, x1: np.ndarray, x2_0: np.ndarray, sources: bool = Tru
     Parameters
     ----------
     model : BumpModel
-    x1 : ndarray, shape (B, T)
+    x1 : ndarray, shape (B, T), or (T, B) with ``time_axis=0``
         Tip displacement histories (m), finite.
     x2_0 : ndarray, shape (B,)
         Node positions before the first sample (m).
     sources : bool
         Also compute ``source`` and ``slope`` (else they are ``None``).
+    time_axis : {1, 0}
+        Axis of ``x1`` (and of the outputs) that is time.
 
     Returns
     -------
     PlayState
+        Arrays laid out like ``x1``.
     """
-    B, T = x1.shape
     cl, cu = model.loading_ratio, model.unloading_ratio
-    pos = x1 > 0.0
-    xp = np.where(pos, x1, 0.0)
-    x2 = (_play_by_sample if B >= _BATCH_FOR_SAMPLE_LOOP else _play_by_run)(xp, x2_0, cl, cu)
+    xt = x1 if time_axis == 0 else x1.T          # (T, B) view
+    T, B = xt.shape
+    pos = xt > 0.0
+    xp = np.where(pos, xt, 0.0)
+    if B >= _BATCH_FOR_SAMPLE_LOOP:
+        x2 = _play_by_sample(xp, x2_0, cl, cu)
+    else:
+        x2 = _play_by_run(np.ascontiguousarray(xp.T), x2_0, cl, cu).T
     if not sources:
-        return PlayState(x2, None, None)
+        return PlayState(x2 if time_axis == 0 else x2.T, None, None)
     # The node moved at a sample iff a bound bound there: that sample is the
     # source of x2 until the next move (bookkeeping for exact derivatives).
     prev = np.empty_like(x2)
-    prev[:, 0] = x2_0
-    prev[:, 1:] = x2[:, :-1]
+    prev[0] = x2_0
+    prev[1:] = x2[:-1]
     moved = x2 != prev
-    idx = np.where(moved, np.arange(T), -1)
-    np.maximum.accumulate(idx, axis=1, out=idx)
-    has = idx >= 0
-    at = np.maximum(idx, 0)
-    rose = np.take_along_axis(x2 > prev, at, axis=1)
-    slope = np.where(has, np.where(rose, cl, cu) * np.take_along_axis(pos, at, axis=1), 0.0)
-    return PlayState(x2, idx, slope)
+    idx = np.where(moved, np.arange(T)[:, None], -1)
+    np.maximum.accumulate(idx, axis=0, out=idx)
+    # d x2 / d x1 at each move (c_L rising, c_U falling, 0 if lifted off),
+    # then carried forward to the samples that keep that value.
+    c_move = np.where(moved & pos, np.where(x2 > prev, cl, cu), 0.0)
+    slope = np.take_along_axis(c_move, np.maximum(idx, 0), axis=0)
+    slope[idx < 0] = 0.0
+    if time_axis == 0:
+        return PlayState(x2, idx, slope)
+    return PlayState(x2.T, idx.T, slope.T)
 
 
 #: Batch size from which one vectorised clip per sample beats the run method.
@@ -345,16 +356,17 @@ _BATCH_FOR_SAMPLE_LOOP = 32
 
 
 def _play_by_sample(xp, x2_0, cl, cu):
-    B, T = xp.shape
-    lo = np.ascontiguousarray((cl * xp).T)
-    hi = np.ascontiguousarray((cu * xp).T)
+    """Clip per sample on a (T, B) array; returns (T, B)."""
+    T, B = xp.shape
+    lo = cl * xp
+    hi = cu * xp
     out = np.empty((T, B))
     s = np.array(x2_0, dtype=float)
     for j in range(T):
         np.maximum(s, lo[j], out=s)
         np.minimum(s, hi[j], out=s)
         out[j] = s
-    return out.T
+    return out
 
 
 def _play_by_run(xp, x2_0, cl, cu):

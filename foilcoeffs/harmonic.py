@@ -238,43 +238,43 @@ def aft(model: BumpModel, coefficients, settings: HarmonicSettings = HarmonicSet
     n, N, s = settings.harmonics, settings.samples, settings.settle_cycles
     b = _basis(n, N)
     B = z.shape[0]
-    x = z @ b.E.T
-    hist = np.tile(x, (1, s + 1))
-    st = play(model, hist, np.zeros(B), sources=jacobian)
-    x2 = st.x2[:, s * N:]
+    # Time-major (samples, batch) layout: the per-sample clip then reads
+    # contiguous rows and no transposes are needed.
+    x = b.E @ z.T
+    hist = np.tile(x, (s + 1, 1))
+    st = play(model, hist, np.zeros(B), sources=jacobian, time_axis=0)
+    x2 = st.x2[s * N:]
     pos = x > 0.0
     f = model.k1 * np.where(pos, x - x2, 0.0)
-    G = f @ b.P.T
-    before = st.x2[:, s * N - 1:-1]
-    sliding = np.any(x2 != before, axis=1)
+    G = (b.P @ f).T
+    sliding = np.any(x2 != st.x2[s * N - 1:-1], axis=0)
     J = _jacobian(model, b, st, pos, s * N) if jacobian else None
-    return AFTResult(G, J, x, x2, f, sliding)
+    return AFTResult(G, J, x.T, x2.T, f.T, sliding)
 
 
 def _jacobian(model, b: _Basis, st, pos, offset):
-    B, N = pos.shape
+    N, B = pos.shape
     m = b.E.shape[1]
-    src = st.source[:, offset:]
-    slope = st.slope[:, offset:]
-    own = offset + np.arange(N)
-    slide = src == own
+    src = st.source[offset:]
+    slope = st.slope[offset:]
+    slide = src == (offset + np.arange(N))[:, None]
     k1 = model.k1
     w = k1 * pos * (1.0 - np.where(slide, slope, 0.0))
-    J = (w @ b.PE).reshape(B, m, m)
+    J = np.ascontiguousarray((b.PE.T @ w).T).reshape(B, m, m)
     # Stuck samples depend on the sample where sliding last ended: one
     # rank-one term per stretch of samples that share that source.
     dep = ~slide & (src >= 0) & (slope != 0.0) & pos
     if dep.any():
         key = np.where(dep, src, -1)
         start = dep.copy()
-        start[:, 1:] &= key[:, 1:] != key[:, :-1]
+        start[1:] &= key[1:] != key[:-1]
         end = dep.copy()
-        end[:, :-1] &= key[:, :-1] != key[:, 1:]
-        bs, js = np.nonzero(start)
-        _, je = np.nonzero(end)
+        end[:-1] &= key[:-1] != key[1:]
+        bs, js = np.nonzero(start.T)
+        _, je = np.nonzero(end.T)
         seg = b.CP[je + 1] - b.CP[js]
-        coef = -k1 * slope[bs, js]
-        row = b.E[src[bs, js] % N]
+        coef = -k1 * slope[js, bs]
+        row = b.E[src[js, bs] % N]
         np.add.at(J, bs, coef[:, None, None] * seg[:, :, None] * row[:, None, :])
     return J
 
