@@ -26,8 +26,6 @@ from .harmonic import (
     HarmonicSettings,
     _summaries,
     aft,
-    coefficient_names,
-    inertia_diagonal,
     solve_batch,
 )
 

@@ -35,15 +35,17 @@ it reached in the first period (loaded from ``x2 = 0`` up to the largest
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import lru_cache
 from typing import Callable
 
 import numpy as np
 import pandas as pd
 
 from . import _validate as _v
+from .aft import (AFTResult, _basis, _fd_jacobian, _peak, aft, coefficient_names, half_range,
+                  inertia_diagonal, residual, synthesize)
 from .errors import ParameterError
-from .forcelaw import BumpModel, play
+from .forcelaw import BumpModel
+from .settings import HarmonicSettings
 
 __all__ = [
     "HarmonicSettings",
@@ -52,273 +54,15 @@ __all__ = [
     "harmonic_balance",
     "solve_batch",
     "solve_amplitude_batch",
+    "amplitude_initial_guess",
     "aft",
     "residual",
     "synthesize",
     "inertia_diagonal",
     "coefficient_names",
+    "half_range",
+    "AFTResult",
 ]
-
-_JACOBIANS = ("analytic", "fd")
-
-
-@dataclass(frozen=True)
-class HarmonicSettings:
-    """Solver settings of the harmonic balance.
-
-    Parameters
-    ----------
-    harmonics : int
-        Number of harmonics ``n`` kept besides the static offset, >= 1.
-    samples : int
-        AFT samples per period, >= ``2 n + 2`` so the highest harmonic is
-        below the Nyquist limit (more reduce aliasing of the non-smooth force).
-    settle_cycles : int
-        Periods run through the force law before the one analysed, >= 1.
-    tolerance : float
-        Convergence limit on the normalised residual (dimensionless), > 0.
-    max_iterations : int
-        Newton iterations per solve, >= 1.
-    jacobian : {"analytic", "fd"}
-        Exact Jacobian, or forward differences (fallback, test oracle).
-    """
-
-    harmonics: int = 4
-    samples: int = 256
-    settle_cycles: int = 1
-    tolerance: float = 1e-9
-    max_iterations: int = 40
-    jacobian: str = "analytic"
-
-    def __post_init__(self):
-        n = _v.integer("harmonics", self.harmonics, low=1, high=64)
-        _v.integer("samples", self.samples, low=2 * n + 2)
-        _v.integer("settle_cycles", self.settle_cycles, low=1, high=100)
-        _v.scalar("tolerance", self.tolerance, low=0.0, low_open=True, high=1.0)
-        _v.integer("max_iterations", self.max_iterations, low=1, high=10000)
-        if self.jacobian not in _JACOBIANS:
-            raise ParameterError(f"jacobian must be one of {_JACOBIANS}, got {self.jacobian!r}")
-
-    @property
-    def size(self) -> int:
-        """Number of harmonic coefficients ``2 n + 1``."""
-        return 2 * self.harmonics + 1
-
-    def to_dict(self) -> dict:
-        """Settings as a plain, JSON-serialisable dict."""
-        return {"harmonics": self.harmonics, "samples": self.samples,
-                "settle_cycles": self.settle_cycles, "tolerance": self.tolerance,
-                "max_iterations": self.max_iterations, "jacobian": self.jacobian}
-
-
-def coefficient_names(harmonics: int) -> list[str]:
-    """Column names ``X0, Xc1, Xs1, ...`` of the coefficient layout (values in m)."""
-    names = ["X0"]
-    for k in range(1, harmonics + 1):
-        names += [f"Xc{k}", f"Xs{k}"]
-    return names
-
-
-@dataclass(frozen=True)
-class _Basis:
-    theta: np.ndarray   # (N,) sample angles (rad)
-    E: np.ndarray       # (N, m) synthesis: x = E @ X            (Eq. 6)
-    P: np.ndarray       # (m, N) analysis:  X = P @ x
-    PE: np.ndarray      # (N, m*m) outer(P[:, j], E[j]) per sample
-    CP: np.ndarray      # (N+1, m) cumulative sums of the columns of P
-
-
-@lru_cache(maxsize=32)
-def _basis(harmonics: int, samples: int) -> _Basis:
-    n, N = harmonics, samples
-    theta = 2.0 * np.pi * np.arange(N) / N
-    k = np.arange(1, n + 1)
-    E = np.empty((N, 2 * n + 1))
-    E[:, 0] = 1.0
-    E[:, 1::2] = np.cos(np.outer(theta, k))
-    E[:, 2::2] = np.sin(np.outer(theta, k))
-    P = E.T * (2.0 / N)
-    P[0] = 1.0 / N
-    PE = (P.T[:, :, None] * E[:, None, :]).reshape(N, -1)
-    CP = np.zeros((N + 1, 2 * n + 1))
-    np.cumsum(P.T, axis=0, out=CP[1:])
-    for a in (theta, E, P, PE, CP):
-        a.setflags(write=False)
-    return _Basis(theta, E, P, PE, CP)
-
-
-def synthesize(coefficients, samples: int) -> np.ndarray:
-    """Time samples of the Fourier series of Swanson 2006, Eq. 6 (m).
-
-    Parameters
-    ----------
-    coefficients : array_like, shape (..., 2 n + 1)
-        Harmonic coefficients (m), layout ``[X0, Xc1, Xs1, ...]``.
-    samples : int
-        Samples per period.
-
-    Returns
-    -------
-    ndarray, shape (..., samples)
-        Displacement at ``theta_j = 2 pi j / samples`` (m).
-    """
-    z = np.asarray(coefficients, dtype=float)
-    n = (z.shape[-1] - 1) // 2
-    return z @ _basis(n, samples).E.T
-
-
-def inertia_diagonal(mass, omega, harmonics: int) -> np.ndarray:
-    """Diagonal of the inertia matrix Z of Swanson 2006, Eq. 9 (N/m).
-
-    Parameters
-    ----------
-    mass : array_like
-        Mass (kg).
-    omega : array_like
-        Fundamental frequency (rad/s).
-    harmonics : int
-        Number of harmonics ``n``.
-
-    Returns
-    -------
-    ndarray, shape (..., 2 n + 1)
-        ``[0, -m w^2, -m w^2, -m (2 w)^2, ...]``.
-    """
-    m = np.asarray(mass, dtype=float)[..., None]
-    w = np.asarray(omega, dtype=float)[..., None]
-    k = np.repeat(np.arange(0, harmonics + 1), 2)[1:]
-    return -m * (k * w) ** 2
-
-
-@dataclass(frozen=True)
-class AFTResult:
-    """Bump-force harmonics of a batch of displacement series.
-
-    Attributes
-    ----------
-    G : ndarray, shape (B, m)
-        Force harmonics ``[G0, Gc1, Gs1, ...]`` (N).
-    J : ndarray or None, shape (B, m, m)
-        ``dG/dX`` (N/m) when requested.
-    x1, x2 : ndarray, shape (B, N)
-        Tip and node displacement over the analysed period (m).
-    force : ndarray, shape (B, N)
-        Bump force over the analysed period (N).
-    sliding : ndarray of bool, shape (B,)
-        The node slides somewhere in the analysed period.
-    """
-
-    G: np.ndarray
-    J: np.ndarray | None
-    x1: np.ndarray
-    x2: np.ndarray
-    force: np.ndarray
-    sliding: np.ndarray
-
-
-def aft(model: BumpModel, coefficients, settings: HarmonicSettings = HarmonicSettings(),
-        jacobian: bool = True) -> AFTResult:
-    """Alternating frequency/time evaluation of the bump force (Swanson 2006, Eq. 5, 8).
-
-    Parameters
-    ----------
-    model : BumpModel
-    coefficients : array_like, shape (B, 2 n + 1)
-        Displacement harmonics (m).
-    settings : HarmonicSettings
-        ``harmonics``, ``samples`` and ``settle_cycles`` are used.
-    jacobian : bool
-        Also return the exact ``dG/dX``.
-
-    Returns
-    -------
-    AFTResult
-    """
-    z = np.atleast_2d(np.asarray(coefficients, dtype=float))
-    n, N, s = settings.harmonics, settings.samples, settings.settle_cycles
-    b = _basis(n, N)
-    B = z.shape[0]
-    # Time-major (samples, batch) layout: the per-sample clip then reads
-    # contiguous rows and no transposes are needed.
-    x = b.E @ z.T
-    hist = np.tile(x, (s + 1, 1))
-    st = play(model, hist, np.zeros(B), sources=jacobian, time_axis=0)
-    x2 = st.x2[s * N:]
-    pos = x > 0.0
-    f = model.k1 * np.where(pos, x - x2, 0.0)
-    G = (b.P @ f).T
-    sliding = np.any(x2 != st.x2[s * N - 1:-1], axis=0)
-    J = _jacobian(model, b, st, pos, s * N) if jacobian else None
-    return AFTResult(G, J, x.T, x2.T, f.T, sliding)
-
-
-def _jacobian(model, b: _Basis, st, pos, offset):
-    N, B = pos.shape
-    m = b.E.shape[1]
-    src = st.source[offset:]
-    slope = st.slope[offset:]
-    slide = src == (offset + np.arange(N))[:, None]
-    k1 = model.k1
-    w = k1 * pos * (1.0 - np.where(slide, slope, 0.0))
-    J = np.ascontiguousarray((b.PE.T @ w).T).reshape(B, m, m)
-    # Stuck samples depend on the sample where sliding last ended: one
-    # rank-one term per stretch of samples that share that source.
-    dep = ~slide & (src >= 0) & (slope != 0.0) & pos
-    if dep.any():
-        key = np.where(dep, src, -1)
-        start = dep.copy()
-        start[1:] &= key[1:] != key[:-1]
-        end = dep.copy()
-        end[:-1] &= key[:-1] != key[1:]
-        bs, js = np.nonzero(start.T)
-        _, je = np.nonzero(end.T)
-        seg = b.CP[je + 1] - b.CP[js]
-        coef = -k1 * slope[js, bs]
-        row = b.E[src[js, bs] % N]
-        np.add.at(J, bs, coef[:, None, None] * seg[:, :, None] * row[:, None, :])
-    return J
-
-
-def _fd_jacobian(model, z, settings, base_G):
-    h = 1e-7 * np.maximum(np.abs(z).max(axis=1, keepdims=True), 1e-12)
-    B, m = z.shape
-    J = np.empty((B, m, m))
-    for i in range(m):
-        zp = z.copy()
-        zp[:, i] += h[:, 0]
-        J[:, :, i] = (aft(model, zp, settings, jacobian=False).G - base_G) / h
-    return J
-
-
-def residual(model: BumpModel, mass, static_load, dynamic_load, omega, coefficients,
-             settings: HarmonicSettings = HarmonicSettings()):
-    """Frequency-domain residual ``R = Z X + G - F`` of Swanson 2006, Eq. 8 (N).
-
-    Parameters
-    ----------
-    model : BumpModel
-    mass : array_like
-        Mass (kg).
-    static_load : array_like
-        Static force ``F0`` (N).
-    dynamic_load : array_like
-        Cosine force amplitude ``F1`` (N).
-    omega : array_like
-        Excitation frequency (rad/s).
-    coefficients : array_like, shape (B, 2 n + 1)
-        Displacement harmonics (m).
-    settings : HarmonicSettings
-
-    Returns
-    -------
-    ndarray, shape (B, 2 n + 1)
-        Residual force harmonics (N).
-    """
-    z = np.atleast_2d(np.asarray(coefficients, dtype=float))
-    r = inertia_diagonal(mass, omega, settings.harmonics) * z + aft(model, z, settings, False).G
-    r[:, 0] -= static_load
-    r[:, 1] -= dynamic_load
-    return r
 
 
 # -- solution containers ----------------------------------------------------------
@@ -507,42 +251,6 @@ def _solve(J, rhs):
         return np.linalg.solve(J, rhs[..., None])[..., 0]
     except np.linalg.LinAlgError:
         return np.stack([np.linalg.lstsq(j, r, rcond=None)[0] for j, r in zip(J, rhs)])
-
-
-def _peak(b: _Basis, z, x):
-    """Refined maximum of the Fourier series: value (m) and basis row at the peak."""
-    N = x.shape[1]
-    j = np.argmax(x, axis=1)
-    rows = np.arange(x.shape[0])
-    xm, x0, xp = x[rows, (j - 1) % N], x[rows, j], x[rows, (j + 1) % N]
-    den = xm - 2.0 * x0 + xp
-    d = np.where(den < 0.0, 0.5 * (xm - xp) / np.where(den < 0.0, den, -1.0), 0.0)
-    th = b.theta[j] + np.clip(d, -0.5, 0.5) * (2.0 * np.pi / N)
-    n = (z.shape[1] - 1) // 2
-    k = np.arange(1, n + 1)
-    row = np.empty_like(z)
-    row[:, 0] = 1.0
-    row[:, 1::2] = np.cos(th[:, None] * k)
-    row[:, 2::2] = np.sin(th[:, None] * k)
-    return np.einsum("bm,bm->b", row, z), row
-
-
-def half_range(coefficients, samples: int = 256):
-    """Half the peak-to-peak of a Fourier series (m), peaks refined between samples.
-
-    Parameters
-    ----------
-    coefficients : array_like, shape (B, 2 n + 1)
-        Harmonic coefficients (m).
-    samples : int
-        Samples used to locate the extremes.
-    """
-    z = np.atleast_2d(np.asarray(coefficients, dtype=float))
-    b = _basis((z.shape[1] - 1) // 2, samples)
-    x = z @ b.E.T
-    hi, _ = _peak(b, z, x)
-    lo, _ = _peak(b, -z, -x)
-    return 0.5 * (hi + lo)
 
 
 def _summaries(model, settings, z, G, omega, mass, f0, f1, res, its, excitation=None):

@@ -14,7 +14,7 @@ from .build import build_table
 from .closedform import (eq10_damping, energy_coefficients, liftoff_amplitude, stick_amplitude)
 from .continuation import arclength_response, frequency_response
 from .forcelaw import NOMINAL_MASS_KG, BumpModel, loading_unloading_path, trace_loop
-from .harmonic import HarmonicSettings, solve_amplitude_batch, solve_batch
+from .harmonic import solve_amplitude_batch, solve_batch
 from .studies import PAPER_OMEGA, STUDIES, run_study
 from .timeint import sine_sweep, stuck_periodic_state, sweep_envelope
 
