@@ -1,0 +1,435 @@
+"""Subsynchronous limit cycles of rotors on bump-foil rings (Swanson 2006, criterion 2).
+
+Swanson (2006, Introduction, criterion 2; Conclusions) leaves open whether
+the simple bump model bounds the whirl driven by destabilising cross-coupled
+stiffness, arguing that the whirl "must grow to a point where the friction
+element becomes active, then to a point where the friction element provides
+adequate damping to dissipate the energy from the cross-coupled force".
+This module makes that argument quantitative by equivalent linearisation
+and checks it against the nonlinear model in the time domain.
+
+Prediction (:func:`predict_limit_cycle`).  For a circular whirl of radius
+``r`` every bump of a :class:`~foilcoeffs.adapters.rotor.BumpRing` sees the
+amplitude ``r``.  With the support coefficients ``K(r), C(r)`` evaluated at
+the whirl frequency ``w``, the growth rate is the largest real part
+``sigma`` of the eigenvalues of the state-space model, and ``w`` must equal
+the imaginary part of that eigenvalue (a fixed point, found by iteration).
+A limit cycle is where ``sigma(r)`` crosses zero from above as ``r`` grows
+(a perturbation below it grows, one above it decays).
+
+Validation (:func:`simulate_whirl`).  The same rotor with every ring bump
+integrated by the exact hysteretic update ``BumpModel.step`` (vectorised
+over bumps) and velocity Verlet, started from a small perturbation along
+the unstable mode.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import brentq
+
+from foilcoeffs import BumpModel, ParameterError
+
+from ._ss_checks import _scalar
+from .rotor import BumpRing, jeffcott_rotor
+from .statespace import SupportedRotor, cross_coupling
+from .supports import Support
+
+__all__ = [
+    "growth_rates",
+    "LimitCyclePrediction",
+    "predict_limit_cycle",
+    "WhirlSimulation",
+    "simulate_whirl",
+    "validation_rotor",
+]
+
+#: Relative tolerance of the whirl-frequency fixed point (dimensionless).
+FREQUENCY_RTOL = 1e-10
+
+#: Smallest ``Im(lambda) / |lambda|`` counted as an oscillating mode (dimensionless).
+_OSCILLATING = 1e-8
+
+
+def _first_order(mass, damping, stiffness):
+    """Stack of state matrices ``A`` (1/s, 1/s^2) for stacks of C and K."""
+    n = mass.shape[0]
+    minv = np.linalg.inv(mass)
+    na = stiffness.shape[0]
+    a = np.zeros((na, 2 * n, 2 * n))
+    a[:, :n, n:] = np.eye(n)
+    a[:, n:, :n] = -minv @ stiffness
+    a[:, n:, n:] = -minv @ damping
+    return a
+
+
+def _guess_omega(rotor: SupportedRotor, radius):
+    try:
+        c, k = rotor.matrices_at(1.0, np.atleast_1d(radius)[:1])
+    except ValueError as exc:
+        raise ParameterError(f"cannot guess a whirl frequency from the supports at 1 Hz ({exc}); "
+                             "pass omega_guess_rad_s") from exc
+    w2 = np.linalg.eigvals(np.linalg.solve(rotor.mass, 0.5 * (k[0] + k[0].T))).real
+    w2 = w2[w2 > 0]
+    if w2.size == 0:
+        raise ParameterError("cannot guess a whirl frequency (no positive stiffness); pass omega_guess_rad_s")
+    return float(np.sqrt(w2.min()))
+
+
+def growth_rates(rotor: SupportedRotor, radii_m, *, omega_guess_rad_s=None, max_iter: int = 100) -> pd.DataFrame:
+    """Growth rate of the least stable whirl mode against whirl radius.
+
+    At each radius ``r`` the supports are evaluated at amplitude ``r``.
+    Every oscillating mode is made self-consistent on its own: its
+    eigenvalue ``lambda_j`` is recomputed with the supports evaluated at
+    ``w_j = Im(lambda_j)`` until ``w_j`` stops changing (the eigenvalue is
+    followed by proximity in the complex plane, which keeps a forward and a
+    backward mode of nearly equal frequency apart).  The growth rate is
+    ``max_j Re(lambda_j)`` and the whirl frequency that mode's ``w_j``.
+
+    Parameters
+    ----------
+    rotor : SupportedRotor
+        Rotor with amplitude-dependent supports (e.g. ``BumpRing``) and the
+        destabilising ``cross_stiffness`` (N/m).
+    radii_m : array_like, shape (nr,)
+        Whirl radii = bump amplitudes (m), > 0.
+    omega_guess_rad_s : float, optional
+        Frequency (rad/s) at which the starting eigenvalues are computed;
+        default the lowest undamped natural frequency with the supports
+        evaluated at 1 Hz.
+    max_iter : int
+        Fixed-point iterations allowed.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``radius_m`` (m), ``growth_rate`` (1/s), ``whirl_rad_s``
+        (rad/s), ``converged`` (bool: every mode's fixed point converged),
+        ``iterations``.
+    """
+    r = np.atleast_1d(np.asarray(radii_m, dtype=float))
+    if r.ndim != 1 or r.size == 0 or not np.all(np.isfinite(r)) or np.any(r <= 0):
+        raise ParameterError(f"radii_m must be a non-empty 1-D array of positive radii (m), got {radii_m!r}")
+    w0 = _guess_omega(rotor, r) if omega_guess_rad_s is None else _scalar(
+        "omega_guess_rad_s", omega_guess_rad_s, low=0.0, low_open=True, unit="rad/s")
+    c, k = rotor.matrices_at(np.full(r.shape, w0 / (2 * np.pi)), r)
+    ev = np.linalg.eigvals(_first_order(rotor.mass, c, k))
+    ev = np.sort_complex(ev)[:, ev.shape[1] // 2:]  # one of each conjugate pair, Im >= 0
+    nr, nm = ev.shape
+    lam = ev.reshape(-1)
+    lam = np.where(lam.imag > _OSCILLATING * np.abs(lam), lam, np.nan + 0j)
+    rr = np.repeat(r, nm)
+    done = ~np.isfinite(lam)
+    its = np.zeros(lam.shape, dtype=int)
+    for it in range(1, max_iter + 1):
+        todo = np.flatnonzero(~done)
+        if todo.size == 0:
+            break
+        c, k = rotor.matrices_at(lam[todo].imag / (2 * np.pi), rr[todo])
+        e = np.linalg.eigvals(_first_order(rotor.mass, c, k))
+        pick = e[np.arange(todo.size), np.argmin(np.abs(e - lam[todo, None]), axis=1)]
+        osc = pick.imag > _OSCILLATING * np.abs(pick)
+        conv = osc & (np.abs(pick.imag - lam[todo].imag) <= FREQUENCY_RTOL * lam[todo].imag)
+        lam[todo] = np.where(osc, pick, lam[todo])
+        its[todo] = it
+        done[todo[conv | ~osc]] = True
+    lam = lam.reshape(nr, nm)
+    conv = done.reshape(nr, nm) & np.isfinite(lam).any(axis=1, keepdims=True)
+    re = np.where(np.isfinite(lam), lam.real, -np.inf)
+    j = np.argmax(re, axis=1)
+    crit = lam[np.arange(nr), j]
+    return pd.DataFrame({"radius_m": r, "growth_rate": crit.real, "whirl_rad_s": crit.imag,
+                         "converged": conv.all(axis=1) & (its.reshape(nr, nm).max(axis=1) < max_iter),
+                         "iterations": its.reshape(nr, nm).max(axis=1)})
+
+
+@dataclass(frozen=True)
+class LimitCyclePrediction:
+    """Equivalent-linear limit-cycle prediction.
+
+    Attributes
+    ----------
+    status : str
+        ``"limit_cycle"``: growth at small radius, a stabilising zero crossing;
+        ``"unstable_to_liftoff"``: growth at every radius of the scan;
+        ``"stable"``: decay at every radius of the scan;
+        ``"stable_at_small_radius"``: decay at small radius, but growth
+        somewhere above (see ``crossings``).
+    radius_m : float
+        Predicted whirl radius (m), NaN unless ``status == "limit_cycle"``.
+    whirl_rad_s : float
+        Predicted whirl frequency (rad/s), NaN likewise.
+    crossings : tuple of dict
+        Every zero of ``sigma(r)``: ``radius_m``, ``whirl_rad_s``, ``stable``.
+    curve : pandas.DataFrame
+        The scan, see :func:`growth_rates`.
+    message : str
+        One-sentence summary.
+    """
+
+    status: str
+    radius_m: float
+    whirl_rad_s: float
+    crossings: tuple
+    curve: pd.DataFrame
+    message: str
+
+
+def _default_radii(rotor: SupportedRotor, n: int):
+    rings = [s for s in rotor.supports if not isinstance(s, Support)]
+    if not rings or not all(isinstance(s, BumpRing) for s in rings):
+        raise ParameterError("radii_m is needed unless every amplitude-dependent support is a BumpRing")
+    lo = 0.2 * min(s.stick_radius_m for s in rings)
+    hi = 0.995 * min(s.liftoff_radius_m for s in rings)
+    return np.geomspace(lo, hi, n)
+
+
+def predict_limit_cycle(rotor: SupportedRotor, radii_m=None, *, n_radii: int = 120,
+                        omega_guess_rad_s=None) -> LimitCyclePrediction:
+    """Predict the limit-cycle whirl radius and frequency by equivalent linearisation.
+
+    Parameters
+    ----------
+    rotor : SupportedRotor
+        Rotor on amplitude-dependent supports with cross coupling (N/m).
+    radii_m : array_like, optional
+        Scan grid of whirl radii (m), increasing; default: ``n_radii`` points
+        from 0.2 x the smallest ring stick radius to 0.995 x the smallest
+        lift-off radius.
+    n_radii : int
+        Points of the default grid.
+    omega_guess_rad_s : float, optional
+        Starting whirl frequency (rad/s).
+
+    Returns
+    -------
+    LimitCyclePrediction
+    """
+    r = _default_radii(rotor, n_radii) if radii_m is None else np.asarray(radii_m, dtype=float)
+    if r.ndim != 1 or r.size < 2 or np.any(np.diff(r) <= 0):
+        raise ParameterError("radii_m must be a strictly increasing 1-D array of at least 2 radii (m)")
+    curve = growth_rates(rotor, r, omega_guess_rad_s=omega_guess_rad_s)
+    s = curve.growth_rate.to_numpy()
+    w = curve.whirl_rad_s.to_numpy()
+    crossings = []
+    for i in np.flatnonzero(np.isfinite(s[:-1]) & np.isfinite(s[1:]) & (np.sign(s[:-1]) != np.sign(s[1:]))):
+        def sigma(x, wi=w[i]):
+            return float(growth_rates(rotor, [x], omega_guess_rad_s=wi).growth_rate.iloc[0])
+        rc = brentq(sigma, r[i], r[i + 1], xtol=1e-6 * r[i], rtol=1e-10)
+        wc = float(growth_rates(rotor, [rc], omega_guess_rad_s=w[i]).whirl_rad_s.iloc[0])
+        crossings.append({"radius_m": rc, "whirl_rad_s": wc, "stable": bool(s[i] > 0)})
+    span = f"{r[0]:.3g} to {r[-1]:.3g} m"
+    if not crossings:
+        if s[0] > 0:
+            return LimitCyclePrediction("unstable_to_liftoff", np.nan, np.nan, (), curve,
+                                        f"no limit cycle: the whirl grows at every radius from {span} "
+                                        "(up to lift-off for the default grid)")
+        return LimitCyclePrediction("stable", np.nan, np.nan, (), curve,
+                                    f"no limit cycle: the whirl decays at every radius from {span}")
+    first = crossings[0]
+    if first["stable"]:
+        return LimitCyclePrediction("limit_cycle", first["radius_m"], first["whirl_rad_s"], tuple(crossings),
+                                    curve, f"limit cycle at radius {first['radius_m']:.4g} m, "
+                                    f"whirl {first['whirl_rad_s']:.4g} rad/s")
+    return LimitCyclePrediction("stable_at_small_radius", np.nan, np.nan, tuple(crossings), curve,
+                                f"small whirl decays; it grows above {first['radius_m']:.4g} m")
+
+
+@dataclass(frozen=True)
+class WhirlSimulation:
+    """Time history of a rotor on nonlinear bump rings.
+
+    Attributes
+    ----------
+    time_s : ndarray, shape (nt,)
+        Recorded times (s).
+    journal_m : ndarray, shape (nt, n_rings, 2)
+        x/y displacement at each ring's DOFs (m).
+    ring_names : tuple of str
+        Ring labels.
+    dt_s : float
+        Integration step (s).
+    """
+
+    time_s: np.ndarray
+    journal_m: np.ndarray
+    ring_names: tuple
+    dt_s: float
+
+    @property
+    def radius_m(self) -> np.ndarray:
+        """Instantaneous whirl radius at each ring (m), shape (nt, n_rings)."""
+        return np.hypot(self.journal_m[..., 0], self.journal_m[..., 1])
+
+    def settled_amplitude(self, window_fraction: float = 0.2) -> np.ndarray:
+        """Bump amplitude at the end of the run, per ring (m).
+
+        Half the peak-to-peak of the x and of the y displacement over the
+        last ``window_fraction`` of the record, averaged: the amplitude seen
+        by bumps pushing along x and y, as the coefficients define it.
+
+        Parameters
+        ----------
+        window_fraction : float
+            Fraction of the record used, in (0, 1] (dimensionless).
+        """
+        f = _scalar("window_fraction", window_fraction, low=0.0, low_open=True)
+        n0 = int(len(self.time_s) * (1.0 - min(f, 1.0)))
+        q = self.journal_m[n0:]
+        return 0.25 * ((q.max(axis=0) - q.min(axis=0))).sum(axis=-1)
+
+
+    def whirl_rad_s(self, window_fraction: float = 0.2) -> np.ndarray:
+        """Mean whirl frequency at the end of the run, per ring (rad/s; > 0 forward).
+
+        Slope of a least-squares line through the unwrapped orbit angle
+        ``atan2(y, x)`` over the last ``window_fraction`` of the record.
+
+        Parameters
+        ----------
+        window_fraction : float
+            Fraction of the record used, in (0, 1] (dimensionless).
+        """
+        f = _scalar("window_fraction", window_fraction, low=0.0, low_open=True)
+        n0 = int(len(self.time_s) * (1.0 - min(f, 1.0)))
+        ang = np.unwrap(np.arctan2(self.journal_m[n0:, :, 1], self.journal_m[n0:, :, 0]), axis=0)
+        t = self.time_s[n0:] - self.time_s[n0]
+        return np.polyfit(t, ang, 1)[0]
+
+
+def simulate_whirl(rotor: SupportedRotor, duration_s: float, *, initial_radius_m: float,
+                   dt_s: float | None = None, steps_per_period: int = 64,
+                   record_every: int = 1) -> WhirlSimulation:
+    """Integrate the rotor with every :class:`BumpRing` bump nonlinear (exact hysteresis).
+
+    Each bump's tip displacement is ``X0 + n_i . q`` and its force comes
+    from ``BumpModel.step`` (friction-node state carried per bump, all bumps
+    of one model in one vectorised call); the rotor force is
+    ``-sum_i f_i n_i``.  Fixed supports and the rotor matrices are linear.
+    Velocity Verlet, with the velocity-dependent linear forces treated by the
+    trapezoidal rule.  Nodes start as if loaded from zero to ``X0``; the
+    initial state is the real part of the least stable mode of the stuck
+    linearisation, scaled to ``initial_radius_m`` at the first ring.
+
+    Parameters
+    ----------
+    rotor : SupportedRotor
+        Supports must be :class:`BumpRing` or fixed :class:`Support`.
+    duration_s : float
+        Simulated time (s), > 0.
+    initial_radius_m : float
+        Initial whirl radius at the first ring (m), > 0.
+    dt_s : float, optional
+        Time step (s); default ``2 pi / (steps_per_period * w_max)`` with
+        ``w_max`` the highest stuck natural frequency.
+    steps_per_period : int
+        Steps per period of the highest stuck mode, for the default step.
+    record_every : int
+        Record every this many steps.
+
+    Returns
+    -------
+    WhirlSimulation
+    """
+    t_end = _scalar("duration_s", duration_s, low=0.0, low_open=True, unit="s")
+    r0 = _scalar("initial_radius_m", initial_radius_m, low=0.0, low_open=True, unit="m")
+    rings = [s for s in rotor.supports if isinstance(s, BumpRing)]
+    others = [s for s in rotor.supports if not isinstance(s, (BumpRing, Support))]
+    if not rings or others:
+        raise ParameterError("simulate_whirl needs BumpRing supports (and only fixed Supports besides); "
+                             f"got {[type(s).__name__ for s in rotor.supports]}")
+    n = rotor.n_dofs
+    cv, kl = rotor.base_matrices()
+    for s in rotor.supports:
+        if isinstance(s, Support):
+            idx = [rotor.dof_index(d) for d in s.dofs]
+            kl[np.ix_(idx, idx)] += s.stiffness
+            cv[np.ix_(idx, idx)] += s.damping
+    # Bump geometry: tip = x0 + D q, rotor force = -D^T f, grouped by bump model.
+    groups = {}
+    for ring in rings:
+        ix, iy = (rotor.dof_index(d) for d in ring.dofs)
+        rows = np.zeros((ring.n_bumps, n))
+        rows[:, ix], rows[:, iy] = ring.directions[:, 0], ring.directions[:, 1]
+        g = groups.setdefault(ring.model, {"D": [], "x0": []})
+        g["D"].append(rows)
+        g["x0"].append(np.full(ring.n_bumps, ring.preload_deflection_m))
+    groups = [(mdl, np.vstack(g["D"]), np.concatenate(g["x0"])) for mdl, g in groups.items()]
+    k_stuck = kl + sum(mdl.k1 * d.T @ d for mdl, d, _ in groups)
+    minv = np.linalg.inv(rotor.mass)
+    a_lin = _first_order(rotor.mass, cv[None], k_stuck[None])[0]
+    ev, vec = np.linalg.eig(a_lin)
+    w_max = float(np.abs(ev).max())
+    dt = (2 * np.pi / (steps_per_period * w_max)) if dt_s is None else _scalar(
+        "dt_s", dt_s, low=0.0, low_open=True, unit="s")
+    osc = ev.imag > _OSCILLATING * np.abs(ev)
+    j = int(np.argmax(np.where(osc, ev.real, -np.inf)))
+    ix, iy = (rotor.dof_index(d) for d in rings[0].dofs)
+    phi = vec[:, j] / max(np.hypot(abs(vec[ix, j]), abs(vec[iy, j])), np.finfo(float).tiny)
+    q = r0 * phi[:n].real
+    v = r0 * phi[n:].real
+    nodes = [mdl.loading_ratio * x0 for mdl, _, x0 in groups]
+
+    def forces(q, nodes):
+        p = -kl @ q
+        new = []
+        for (mdl, d, x0), x2 in zip(groups, nodes):
+            f, x2n = mdl.step(x0 + d @ q, x2)
+            p -= d.T @ f
+            new.append(x2n)
+        return p, new
+
+    h = 0.5 * dt
+    lhs = np.linalg.inv(np.eye(n) + h * minv @ cv)
+    minv_cv = minv @ cv
+    p, nodes = forces(q, nodes)
+    acc = minv @ p - minv_cv @ v
+    nsteps = int(np.ceil(t_end / dt))
+    every = max(int(record_every), 1)
+    sel = np.array([[rotor.dof_index(d) for d in ring.dofs] for ring in rings])
+    rec = np.empty((nsteps // every + 1, len(rings), 2))
+    rec[0] = q[sel]
+    for step in range(1, nsteps + 1):
+        q = q + dt * v + (0.5 * dt * dt) * acc
+        p_new, nodes = forces(q, nodes)
+        v = lhs @ (v + h * (minv @ (p + p_new)) - h * (minv_cv @ v))
+        acc = minv @ p_new - minv_cv @ v
+        p = p_new
+        if step % every == 0:
+            rec[step // every] = q[sel]
+    t = np.arange(rec.shape[0]) * every * dt
+    return WhirlSimulation(t, rec, tuple(r.name for r in rings), dt)
+
+
+def validation_rotor(k_xy_n_per_m: float, *, model: BumpModel | None = None, disk_mass_kg: float = 15.0,
+                     shaft_stiffness_n_per_m: float | None = None, journal_mass_kg: float = 0.0,
+                     static_load_n: float = 100.0, n_bumps: int = 4) -> SupportedRotor:
+    """Jeffcott rotor on two bump rings with cross coupling ``k_xy`` at both bearings.
+
+    Parameters
+    ----------
+    k_xy_n_per_m : float
+        Destabilising cross-coupled stiffness at each bearing (N/m).
+    model : BumpModel, optional
+        Bump parameters (default :meth:`BumpModel.swanson2006`).
+    disk_mass_kg : float
+        Disk mass (kg).
+    shaft_stiffness_n_per_m : float or None
+        Shaft stiffness (N/m); None for a rigid rotor.
+    journal_mass_kg : float
+        Mass at each journal (kg).
+    static_load_n : float
+        Per-bump midpoint force at vanishing whirl (N).
+    n_bumps : int
+        Bumps per ring.
+    """
+    model = model or BumpModel.swanson2006()
+    r = jeffcott_rotor(disk_mass_kg, shaft_stiffness_n_per_m, journal_mass_kg=journal_mass_kg)
+    rings = [BumpRing(r.support_dofs[b], model, static_load_n, n_bumps, name=b) for b in ("A", "B")]
+    # One k_xy per bearing; on the rigid rotor both act on the same (x, y) pair and add.
+    kxy = cross_coupling(r.dof_names, [r.support_dofs[b] for b in ("A", "B")], k_xy_n_per_m)
+    return r.supported(rings, cross_stiffness=kxy, name=f"jeffcott_kxy_{k_xy_n_per_m:g}")
