@@ -1,0 +1,28 @@
+"""Figures of the adapters for ``foilcoeffs plot`` (entry point ``foilcoeffs.figures``).
+
+Writes the rotor and describing-function figures: the 1-DOF resonance check
+(linearised against MHB), the limit-cycle growth rate and simulated orbit,
+the describing-function Nyquist plot, and, when ROSS is installed, a rotor
+unbalance response.
+"""
+
+from __future__ import annotations
+
+import os
+
+__all__ = ["write_figures"]
+
+
+def write_figures(directory) -> list:
+    """Write every adapter figure (PNG) into ``directory``; returns the paths."""
+    os.makedirs(directory, exist_ok=True)
+    from . import describing, ss_figures
+    paths = list(ss_figures.write_figures(directory))
+    paths += list(describing.write_figures(directory))
+    try:
+        import ross  # noqa: F401
+    except ImportError:
+        return paths
+    from . import ross_bearing
+    paths += list(ross_bearing.write_figures(directory))
+    return paths

@@ -1,0 +1,737 @@
+"""Foil-bearing supports as ROSS bearing elements.
+
+ROSS (``ross-rotordynamics`` 2.3) describes a bearing by coefficient arrays
+over one axis, ``frequency``, which it evaluates at the **rotor speed**
+(rad/s): ``Rotor.run_modal(speed)`` and ``Rotor.run_unbalance_response``
+both call ``BearingElement.K(speed)`` and ``.C(speed)``.  foilcoeffs tables
+are indexed by the **excitation frequency** of the bump (Hz).  This module
+maps one onto the other under the synchronous assumption::
+
+    frequency_hz = speed_rad_s / (2 pi)
+
+which is exact for the unbalance response (the excitation is the rotor
+speed) and approximate for modal analysis: a mode whirling at ``omega_n``
+is evaluated with the coefficients of ``omega = speed``.  For a bump the
+stiffness is rate-independent, but the damping is ``C = D / omega`` with a
+loss stiffness ``D`` that does not depend on ``omega``, so the modal damping
+of a mode is exact only at the speed where ``speed = omega_n``.
+
+Operating point: a foil support's coefficients depend on the vibration
+amplitude and the static load as well as on frequency.  ROSS has no such
+axes, so a bearing element is built at one fixed ``(amplitude, static
+load)``; an amplitude-consistent response needs an outer iteration (not done
+here).
+
+Interpolation: ROSS 2.3 interpolates coefficients given at four or more
+speeds with ``scipy.interpolate.UnivariateSpline`` at its default smoothing
+``s = len(speeds)``: an absolute residual budget of one (N/m or N*s/m) per
+node, independent of the coefficient's magnitude, so the spline need not
+pass through the table.  :func:`bearing_element` replaces it by default with
+piecewise-linear interpolation, which reproduces every node, and an explicit
+policy outside the speed range.
+
+Provider: anything called as ``provider(frequency_hz) -> (K, C)`` with
+``K`` (N/m) and ``C`` (N*s/m) 2x2 arrays in ROSS's axes (``x`` horizontal,
+``y`` vertical; force on the journal ``-K d - C dd/dt``; ``K[0, 1]`` is
+``kxy``, the x-force per unit y-displacement).  Ready-made providers:
+:func:`closed_form_provider`, :func:`isotropic_table_provider`,
+:func:`table_provider` (through ``foilcoeffs.bearing.support_matrices``),
+:func:`constant_provider`.
+
+ROSS is imported lazily; everything up to :func:`coefficient_arrays` and
+:func:`write_ross_table` works without it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+import foilcoeffs as fc
+from foilcoeffs.errors import OutOfRangeError, ParameterError
+
+__all__ = [
+    "COEFFICIENT_NAMES",
+    "speed_to_frequency_hz",
+    "frequency_hz_to_speed",
+    "closed_form_provider",
+    "constant_provider",
+    "table_provider",
+    "isotropic_table_provider",
+    "coefficient_arrays",
+    "bearing_element",
+    "bearing_from_table",
+    "bearing_from_excel",
+    "write_ross_table",
+    "example_rotor",
+    "save_unbalance_figure",
+    "write_figures",
+]
+
+#: ROSS's names of the eight stiffness and damping coefficients, with the
+#: (row, column) of each in the 2x2 matrices (x, y).
+COEFFICIENT_NAMES = {
+    "kxx": ("K", 0, 0), "kxy": ("K", 0, 1), "kyx": ("K", 1, 0), "kyy": ("K", 1, 1),
+    "cxx": ("C", 0, 0), "cxy": ("C", 0, 1), "cyx": ("C", 1, 0), "cyy": ("C", 1, 1),
+}
+
+_UNITS = {"frequency": "rad/s", **{n: ("N/m" if n[0] == "k" else "N*s/m") for n in COEFFICIENT_NAMES}}
+# read_table_file of ROSS 2.3 converts a whole sheet to SI or rad/s when any
+# text cell contains one of these substrings, so none may appear in a note.
+_ROSS_UNIT_TRIGGERS = ("inches", "lbm", "lb", "rpm")
+
+
+# -- axis mapping ----------------------------------------------------------------
+
+def speed_to_frequency_hz(speed):
+    """Synchronous excitation frequency of a rotor speed: ``speed / (2 pi)`` (Hz).
+
+    Parameters
+    ----------
+    speed : array_like
+        Rotor speed (rad/s), >= 0.
+
+    Returns
+    -------
+    ndarray
+        Frequency (Hz).
+    """
+    return _array("speed", speed, "rad/s", low=0.0) / (2.0 * np.pi)
+
+
+def frequency_hz_to_speed(frequency_hz):
+    """Rotor speed whose synchronous frequency is ``frequency_hz``: ``2 pi f`` (rad/s).
+
+    Parameters
+    ----------
+    frequency_hz : array_like
+        Excitation frequency (Hz), >= 0.
+
+    Returns
+    -------
+    ndarray
+        Rotor speed (rad/s).
+    """
+    return 2.0 * np.pi * _array("frequency_hz", frequency_hz, "Hz", low=0.0)
+
+
+# -- providers -----------------------------------------------------------------
+
+def closed_form_provider(model, static_load_n, amplitude_m):
+    """Isotropic support from the closed-form bump coefficients.
+
+    Each axis is backed by one equivalent bump at the same operating point:
+    ``K = diag(K_b, K_b)``, ``C = diag(C_b, C_b)`` with
+    ``(K_b, C_b) = foilcoeffs.energy_coefficients(model, static_load_n,
+    amplitude_m, 2 pi f)``.  A modelling shortcut for tests and examples;
+    a bearing with many bumps at different loads is what
+    :func:`table_provider` is for.
+
+    Parameters
+    ----------
+    model : foilcoeffs.BumpModel
+        Bump parameters.
+    static_load_n : float
+        Static load of the equivalent bump (N), > 0.
+    amplitude_m : float
+        Vibration amplitude (m), ``0 <= amplitude_m <`` lift-off amplitude.
+
+    Returns
+    -------
+    callable
+        ``provider(frequency_hz) -> (K (N/m), C (N*s/m))``, 2x2 arrays.
+
+    Raises
+    ------
+    LiftOffError
+        If the amplitude lifts the tip off at this static load.
+    """
+    if not isinstance(model, fc.BumpModel):
+        raise ParameterError(f"model must be a foilcoeffs.BumpModel, got {type(model).__name__}")
+    f0 = _scalar("static_load_n", static_load_n, "N", low=0.0, low_open=True)
+    amp = _scalar("amplitude_m", amplitude_m, "m", low=0.0)
+    fc.energy_coefficients(model, f0, amp, 1.0)          # raises LiftOffError early
+
+    def provider(frequency_hz):
+        w = 2.0 * np.pi * _scalar("frequency_hz", frequency_hz, "Hz", low=0.0, low_open=True)
+        k, c = (float(v) for v in fc.energy_coefficients(model, f0, amp, w))
+        return np.diag([k, k]), np.diag([c, c])
+
+    return provider
+
+
+def constant_provider(K, C):
+    """Frequency-independent support matrices.
+
+    Parameters
+    ----------
+    K : array_like, shape (2, 2)
+        Stiffness matrix (N/m) in (x, y).
+    C : array_like, shape (2, 2)
+        Damping matrix (N*s/m) in (x, y).
+
+    Returns
+    -------
+    callable
+        ``provider(frequency_hz) -> (K, C)``.
+    """
+    k = _matrix("K", K, "N/m")
+    c = _matrix("C", C, "N*s/m")
+    return lambda frequency_hz: (k.copy(), c.copy())
+
+
+def table_provider(table, angle_rad, static_load_n, amplitude_m):
+    """Support matrices of a CoefficientTable through ``foilcoeffs.bearing.support_matrices``.
+
+    Parameters
+    ----------
+    table : foilcoeffs.table.CoefficientTable
+        Coefficient table with a ``frequency_hz`` axis (Hz).
+    angle_rad : array_like, shape (N,)
+        Angles of the bump stations (rad); station ``i`` acts along
+        ``(cos, sin)`` of its angle in ROSS's (x, y), i.e. measured from the
+        horizontal x axis towards the vertical y axis.
+    static_load_n : float or array_like, shape (N,)
+        Static (mean) bump force at each station (N); a scalar applies to all.
+    amplitude_m : float or array_like, shape (N,)
+        Vibration amplitude at each station (m); a scalar applies to all.
+
+    Returns
+    -------
+    callable
+        ``provider(frequency_hz) -> (K (N/m), C (N*s/m))``, the sums
+        ``sum_i K_i n_i n_i^T`` and ``sum_i C_i n_i n_i^T``.
+
+    Raises
+    ------
+    ImportError
+        If this installation has no ``foilcoeffs.bearing``.
+    """
+    try:
+        from foilcoeffs.bearing import support_matrices
+    except ImportError as exc:
+        raise ImportError("table_provider needs foilcoeffs.bearing.support_matrices, which "
+                          "this foilcoeffs installation does not provide; "
+                          "isotropic_table_provider needs only the table") from exc
+
+    def provider(frequency_hz):
+        return support_matrices(table, angle_rad, static_load_n, amplitude_m, frequency_hz)
+
+    return provider
+
+
+def isotropic_table_provider(table, static_load_n, amplitude_m, **lookup_kwargs):
+    """Isotropic support from ``table.lookup``: one equivalent bump per axis.
+
+    The table analogue of :func:`closed_form_provider`:
+    ``K = diag(K_b, K_b)``, ``C = diag(C_b, C_b)`` with
+    ``(K_b, C_b) = table.lookup(frequency_hz, amplitude_m, static_load_n)``.
+
+    Parameters
+    ----------
+    table : foilcoeffs.table.CoefficientTable
+        Coefficient table (any object with that ``lookup`` signature).
+    static_load_n : float
+        Static load of the equivalent bump (N), > 0.
+    amplitude_m : float
+        Vibration amplitude (m), > 0.
+    **lookup_kwargs
+        Passed to ``table.lookup`` (e.g. ``method``, ``bounds``, ``invalid``).
+
+    Returns
+    -------
+    callable
+        ``provider(frequency_hz) -> (K (N/m), C (N*s/m))``, 2x2 arrays.
+    """
+    if not callable(getattr(table, "lookup", None)):
+        raise ParameterError(f"table must have a lookup(frequency_hz, amplitude_m, static_load_n) "
+                             f"method, got {type(table).__name__}")
+    f0 = _scalar("static_load_n", static_load_n, "N", low=0.0, low_open=True)
+    amp = _scalar("amplitude_m", amplitude_m, "m", low=0.0, low_open=True)
+
+    def provider(frequency_hz):
+        f = _scalar("frequency_hz", frequency_hz, "Hz", low=0.0, low_open=True)
+        k, c = (float(np.asarray(v)) for v in table.lookup(f, amp, f0, **lookup_kwargs))
+        return np.diag([k, k]), np.diag([c, c])
+
+    return provider
+
+
+# -- arrays and elements ------------------------------------------------------------
+
+def coefficient_arrays(provider, speeds):
+    """Evaluate a provider at rotor speeds, as ROSS coefficient arrays.
+
+    Parameters
+    ----------
+    provider : callable
+        ``provider(frequency_hz) -> (K, C)``, 2x2 (N/m, N*s/m).
+    speeds : array_like, shape (n,)
+        Rotor speeds (rad/s), > 0 and strictly increasing; each is evaluated
+        at the synchronous frequency ``speed / (2 pi)``.
+
+    Returns
+    -------
+    dict of ndarray
+        ``"frequency"``: the speeds (rad/s); ``"kxx" ... "cyy"``: the
+        coefficients (N/m, N*s/m), each shape (n,).
+
+    Examples
+    --------
+    >>> import numpy as np, foilcoeffs as fc
+    >>> from foilcoeffs.adapters import ross_bearing as rb
+    >>> p = rb.closed_form_provider(fc.BumpModel.swanson2006(), 30.0, 5e-6)
+    >>> c = rb.coefficient_arrays(p, 2 * np.pi * np.array([100.0, 200.0]))
+    >>> [round(float(v)) for v in c["kxx"]], [round(float(v)) for v in c["cxx"]]
+    ([1699594, 1699594], [1742, 871])
+    """
+    if not callable(provider):
+        raise ParameterError(f"provider must be callable as provider(frequency_hz), got {provider!r}")
+    w = _speeds(speeds)
+    out = {"frequency": w, **{name: np.empty(w.size) for name in COEFFICIENT_NAMES}}
+    for i, f in enumerate(speed_to_frequency_hz(w)):
+        K, C = provider(float(f))
+        mats = {"K": _matrix("K", K, "N/m"), "C": _matrix("C", C, "N*s/m")}
+        for name, (which, r, c) in COEFFICIENT_NAMES.items():
+            out[name][i] = mats[which][r, c]
+    return out
+
+
+def bearing_element(n, coefficients, *, interpolation="linear", extrapolation="hold",
+                    tag=None, n_link=None, **kwargs):
+    """A ``ross.BearingElement`` from coefficient arrays.
+
+    Parameters
+    ----------
+    n : int
+        Rotor node of the bearing, >= 0.
+    coefficients : dict
+        Output of :func:`coefficient_arrays` (speeds in rad/s, coefficients in
+        N/m and N*s/m).
+    interpolation : {"linear", "ross"}, optional
+        ``"linear"`` (default) replaces ROSS's smoothing spline with
+        piecewise-linear interpolation over speed that reproduces every
+        node; ``"ross"`` keeps ROSS's own interpolant.
+    extrapolation : {"hold", "raise"}, optional
+        With ``"linear"``: outside the speed range hold the end values
+        (default) or raise :class:`~foilcoeffs.errors.OutOfRangeError`.
+    tag : str, optional
+        Element tag.
+    n_link : int, optional
+        Node the bearing connects to (None: ground).
+    **kwargs
+        Passed on to ``ross.BearingElement`` (e.g. ``scale_factor``).
+
+    Returns
+    -------
+    ross.BearingElement
+    """
+    rs = _ross()
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise ParameterError(f"n must be a node number (integer >= 0), got {n!r}")
+    if interpolation not in ("linear", "ross"):
+        raise ParameterError(f"interpolation must be 'linear' or 'ross', got {interpolation!r}")
+    if extrapolation not in ("hold", "raise"):
+        raise ParameterError(f"extrapolation must be 'hold' or 'raise', got {extrapolation!r}")
+    coef = _checked_coefficients(coefficients)
+    w = coef["frequency"]
+    args = {name: coef[name] for name in COEFFICIENT_NAMES}
+    if w.size == 1:
+        elem = rs.BearingElement(n=int(n), **{k: float(v[0]) for k, v in args.items()},
+                                 tag=tag, n_link=n_link, **kwargs)
+    else:
+        elem = rs.BearingElement(n=int(n), **args, frequency=w, tag=tag, n_link=n_link, **kwargs)
+    if interpolation == "linear":
+        for name in COEFFICIENT_NAMES:
+            setattr(elem, f"{name}_interpolated",
+                    _NodeInterpolant(name, w, coef[name], extrapolation))
+    return elem
+
+
+def bearing_from_table(n, table, static_load_n, amplitude_m, *, angle_rad=None, speeds=None,
+                       lookup_kwargs=None, **kwargs):
+    """A ``ross.BearingElement`` from a CoefficientTable at one operating point.
+
+    Parameters
+    ----------
+    n : int
+        Rotor node of the bearing.
+    table : foilcoeffs.table.CoefficientTable
+        Coefficient table (``frequency_hz`` axis in Hz).
+    static_load_n : float or array_like, shape (N,)
+        Static (mean) bump force (N): of the equivalent bump, or of each
+        station when ``angle_rad`` is given.
+    amplitude_m : float or array_like, shape (N,)
+        Vibration amplitude (m), likewise.
+    angle_rad : array_like, shape (N,), optional
+        Station angles (rad) from x towards y.  Given: the support matrices
+        are the station sums of ``foilcoeffs.bearing.support_matrices``
+        (:func:`table_provider`).  None (default): one equivalent bump per
+        axis (:func:`isotropic_table_provider`).
+    speeds : array_like, optional
+        Rotor speeds (rad/s).  Default: ``2 pi table.frequency_hz``, so the
+        ROSS nodes are exactly the table's frequency nodes.
+    lookup_kwargs : dict, optional
+        Passed to ``table.lookup`` on the isotropic route.
+    **kwargs
+        Passed to :func:`bearing_element`.
+
+    Returns
+    -------
+    ross.BearingElement
+    """
+    if speeds is None:
+        speeds = frequency_hz_to_speed(table.frequency_hz)
+    if angle_rad is None:
+        provider = isotropic_table_provider(table, static_load_n, amplitude_m, **(lookup_kwargs or {}))
+    else:
+        provider = table_provider(table, angle_rad, static_load_n, amplitude_m)
+    return bearing_element(n, coefficient_arrays(provider, speeds), **kwargs)
+
+
+def bearing_from_excel(n, path, **kwargs):
+    """Read a file in ROSS's bearing-table layout with ``BearingElement.from_table``.
+
+    Parameters
+    ----------
+    n : int
+        Rotor node of the bearing.
+    path : str or path-like
+        Excel file (e.g. from :func:`write_ross_table`).
+    **kwargs
+        ``interpolation``, ``extrapolation``, ``tag``, ``n_link`` as in
+        :func:`bearing_element`.
+
+    Returns
+    -------
+    ross.BearingElement
+        With the node-reproducing interpolation unless
+        ``interpolation="ross"``.
+    """
+    rs = _ross()
+    elem = rs.BearingElement.from_table(int(n), str(path), tag=kwargs.get("tag"),
+                                        n_link=kwargs.get("n_link"))
+    if elem.frequency is None or not np.all(np.isfinite(np.asarray(elem.frequency, dtype=float))):
+        raise ParameterError(f"{str(path)!r} has no complete 'frequency' (or 'speed') column; "
+                             "needed: one rotor speed (rad/s) per row")
+    coef = {"frequency": np.asarray(elem.frequency, dtype=float)}
+    coef.update({name: np.asarray(getattr(elem, name), dtype=float) for name in COEFFICIENT_NAMES})
+    return bearing_element(int(n), coef, **kwargs)
+
+
+def write_ross_table(path, coefficients, *, note="foilcoeffs support coefficients"):
+    """Write coefficient arrays in the column layout of ``BearingElement.from_table``.
+
+    Layout (first sheet): a note row, a header row ``frequency, kxx, kxy,
+    kyx, kyy, cxx, cxy, cyx, cyy`` (ROSS locates the header by the cell
+    ``kxx``), a units row (``rad/s``, ``N/m``, ``N*s/m``; ROSS skips text rows
+    before the first number) and one row per speed.  Needs openpyxl.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output file; must end in ``.xlsx``.
+    coefficients : dict
+        Output of :func:`coefficient_arrays`.
+    note : str, optional
+        Text of the first row.  Must not contain ``inches``, ``lbm``, ``lb``
+        or ``rpm``: ROSS would then convert the whole table to SI.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Raises
+    ------
+    ImportError
+        If openpyxl is not installed.
+    """
+    try:
+        import openpyxl
+    except ImportError as exc:
+        raise ImportError("write_ross_table needs openpyxl (pip install openpyxl)") from exc
+    p = Path(path)
+    if p.suffix.lower() != ".xlsx":
+        raise ParameterError(f"path must end in '.xlsx', got {str(p)!r}")
+    text = str(note)
+    bad = [t for t in _ROSS_UNIT_TRIGGERS if t in text.lower()]
+    if bad:
+        raise ParameterError(
+            f"note {text!r} contains {bad[0]!r}, which makes ROSS convert the table from "
+            f"imperial units or rpm; allowed: text without any of {list(_ROSS_UNIT_TRIGGERS)}")
+    coef = _checked_coefficients(coefficients)
+    columns = ["frequency", *COEFFICIENT_NAMES]
+    wb = openpyxl.Workbook()
+    ws = wb.active
+    ws.title = "bearing"
+    ws.append([text])
+    ws.append(columns)
+    ws.append([_UNITS[c] for c in columns])
+    for i in range(coef["frequency"].size):
+        ws.append([float(coef[c][i]) for c in columns])
+    wb.save(p)
+    return p
+
+
+# -- example rotor and figure ---------------------------------------------------------
+
+def example_rotor(bearing_coefficients, *, shaft_length=0.3, shaft_diameter=0.04, n_elements=4,
+                  density=7810.0, youngs_modulus=2.1e11, shear_modulus=8.1e10,
+                  disk_mass=3.0, disk_transverse_inertia=0.01, disk_polar_inertia=0.018,
+                  material_name="foilcoeffs_shaft", **kwargs):
+    """A shaft with a central disk on two identical foil supports at its ends (ROSS).
+
+    Parameters
+    ----------
+    bearing_coefficients : dict
+        Output of :func:`coefficient_arrays`; used for both supports.
+    shaft_length : float, optional
+        Shaft length (m), > 0.
+    shaft_diameter : float, optional
+        Solid shaft diameter (m), > 0.
+    n_elements : int, optional
+        Number of shaft elements, even and >= 2 (the disk sits at the middle node).
+    density : float, optional
+        Shaft density (kg/m^3), > 0.
+    youngs_modulus : float, optional
+        Shaft Young's modulus (Pa), > 0.
+    shear_modulus : float, optional
+        Shaft shear modulus (Pa), > 0.
+    disk_mass : float, optional
+        Disk mass (kg), >= 0.
+    disk_transverse_inertia : float, optional
+        Disk diametral moment of inertia (kg*m^2), >= 0.
+    disk_polar_inertia : float, optional
+        Disk polar moment of inertia (kg*m^2), >= 0.
+    material_name : str, optional
+        Name of the ROSS material created for the shaft.
+    **kwargs
+        Passed to :func:`bearing_element` for both supports.
+
+    Returns
+    -------
+    ross.Rotor
+        Nodes ``0 .. n_elements``; supports at both ends, disk at
+        ``n_elements // 2``.
+    """
+    rs = _ross()
+    ne = n_elements
+    if isinstance(ne, bool) or not isinstance(ne, (int, np.integer)) or ne < 2 or ne % 2:
+        raise ParameterError(f"n_elements must be an even integer >= 2, got {ne!r}")
+    length = _scalar("shaft_length", shaft_length, "m", low=0.0, low_open=True)
+    dia = _scalar("shaft_diameter", shaft_diameter, "m", low=0.0, low_open=True)
+    mat = rs.Material(name=str(material_name),
+                      rho=_scalar("density", density, "kg/m^3", low=0.0, low_open=True),
+                      E=_scalar("youngs_modulus", youngs_modulus, "Pa", low=0.0, low_open=True),
+                      G_s=_scalar("shear_modulus", shear_modulus, "Pa", low=0.0, low_open=True))
+    shaft = [rs.ShaftElement(L=length / ne, idl=0.0, odl=dia, material=mat, shear_effects=True,
+                             rotary_inertia=True, gyroscopic=True) for _ in range(ne)]
+    disk = rs.DiskElement(n=ne // 2, m=_scalar("disk_mass", disk_mass, "kg", low=0.0),
+                          Id=_scalar("disk_transverse_inertia", disk_transverse_inertia,
+                                     "kg*m^2", low=0.0),
+                          Ip=_scalar("disk_polar_inertia", disk_polar_inertia, "kg*m^2", low=0.0))
+    bearings = [bearing_element(0, bearing_coefficients, **kwargs),
+                bearing_element(ne, bearing_coefficients, **kwargs)]
+    return rs.Rotor(shaft, [disk], bearings)
+
+
+def save_unbalance_figure(directory, rotor, node, unbalance_magnitude, speeds, *,
+                          probe_nodes=None, labels=None, filename="ross_unbalance_response.png"):
+    """Plot a ROSS unbalance response (amplitude against speed) to a PNG.
+
+    Needs matplotlib (imported here, not at module import).
+
+    Parameters
+    ----------
+    directory : str or path-like
+        Existing directory to write into.
+    rotor : ross.Rotor or sequence of ross.Rotor
+        Rotor(s); several are overlaid (e.g. supports at several amplitudes).
+    node : int
+        Node carrying the unbalance.
+    unbalance_magnitude : float
+        Unbalance (kg*m), > 0.
+    speeds : array_like
+        Rotor speeds (rad/s), > 0, increasing.
+    probe_nodes : sequence of int, optional
+        Nodes whose horizontal amplitude is drawn; default ``[node]``.
+    labels : sequence of str, optional
+        Legend label of each rotor.
+    filename : str, optional
+        File name inside ``directory``.
+
+    Returns
+    -------
+    pathlib.Path
+        The PNG written.
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(directory)
+    if not out_dir.is_dir():
+        raise ParameterError(f"directory {str(out_dir)!r} does not exist or is not a directory")
+    rotors = list(rotor) if isinstance(rotor, (list, tuple)) else [rotor]
+    labels = list(labels) if labels is not None else [f"rotor {i}" for i in range(len(rotors))]
+    if len(labels) != len(rotors):
+        raise ParameterError(f"labels has {len(labels)} entries; allowed: one per rotor ({len(rotors)})")
+    w = _speeds(speeds)
+    ue = _scalar("unbalance_magnitude", unbalance_magnitude, "kg*m", low=0.0, low_open=True)
+    probes = list(probe_nodes) if probe_nodes is not None else [int(node)]
+    fig, ax = plt.subplots(figsize=(7.0, 4.5))
+    for rot, lab in zip(rotors, labels):
+        resp = rot.run_unbalance_response(node=int(node), unbalance_magnitude=ue,
+                                          unbalance_phase=0.0, frequency=w)
+        for p in probes:
+            amp = np.abs(resp.forced_resp[rot.number_dof * int(p)])
+            ax.semilogy(w / (2 * np.pi), amp * 1e6, label=f"{lab}, node {p} (x)")
+    ax.set_xlabel("rotor speed (Hz) = synchronous excitation frequency")
+    ax.set_ylabel("unbalance response amplitude (um)")
+    ax.set_title(f"ROSS unbalance response, {ue:g} kg m at node {int(node)}\n"
+                 "(supports linearised at a fixed bump amplitude)", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    path = out_dir / filename
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def write_figures(directory, *, model=None, static_load_n=29.16, amplitudes_m=(2e-6, 5e-6, 15e-6),
+                  unbalance=1e-5):
+    """Write the demonstration unbalance-response PNG of :func:`example_rotor`.
+
+    The steel example rotor on two closed-form supports
+    (:func:`closed_form_provider`), one curve per bump amplitude.
+
+    Parameters
+    ----------
+    directory : str or path-like
+        Existing directory to write into.
+    model : foilcoeffs.BumpModel, optional
+        Bump; default :meth:`foilcoeffs.BumpModel.swanson2006`.
+    static_load_n : float, optional
+        Static load per support (N), > 0; the default is half the weight of
+        the example rotor.
+    amplitudes_m : sequence of float, optional
+        Bump amplitudes (m), each below the lift-off amplitude.
+    unbalance : float, optional
+        Unbalance at the disk (kg*m), > 0.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The PNG written.
+    """
+    model = model or fc.BumpModel.swanson2006()
+    speeds = frequency_hz_to_speed(np.linspace(20.0, 400.0, 40))
+    rotors, labels = [], []
+    for i, a in enumerate(amplitudes_m):
+        coef = coefficient_arrays(closed_form_provider(model, static_load_n, a), speeds)
+        rotors.append(example_rotor(coef, material_name=f"foilcoeffs_steel_{i}"))
+        labels.append(f"bump amplitude {float(a) * 1e6:g} um")
+    return [save_unbalance_figure(directory, rotors, 2, unbalance,
+                                  np.linspace(speeds[0], speeds[-1], 300), labels=labels)]
+
+
+# -- private ------------------------------------------------------------------------
+
+class _NodeInterpolant:
+    """Piecewise-linear coefficient over speed that reproduces every node.
+
+    Called by ROSS as ``coef(speed)``; ``speed`` in rad/s.
+    """
+
+    def __init__(self, name, speeds, values, extrapolation):
+        self.name = name
+        self.speeds = np.array(speeds, dtype=float)
+        self.values = np.array(values, dtype=float)
+        self.extrapolation = extrapolation
+
+    def __call__(self, speed):
+        s = np.asarray(speed, dtype=float)
+        lo, hi = float(self.speeds[0]), float(self.speeds[-1])
+        if self.extrapolation == "raise" and np.any((s < lo) | (s > hi)):
+            bad = s[(s < lo) | (s > hi)] if s.ndim else s
+            raise OutOfRangeError(
+                f"{self.name} asked at speed {float(np.ravel(bad)[0])!r} rad/s, outside the "
+                f"bearing's speed range [{lo!r}, {hi!r}] rad/s (extrapolation='raise')")
+        out = np.interp(s, self.speeds, self.values)
+        return np.float64(out) if s.ndim == 0 else out
+
+
+def _checked_coefficients(coefficients):
+    if not isinstance(coefficients, dict):
+        raise ParameterError(
+            f"coefficients must be a dict like the output of coefficient_arrays, got "
+            f"{type(coefficients).__name__}")
+    missing = [k for k in ("frequency", *COEFFICIENT_NAMES) if k not in coefficients]
+    if missing:
+        raise ParameterError(f"coefficients lacks the entries {missing}; needed: frequency and "
+                             f"{list(COEFFICIENT_NAMES)}")
+    w = _speeds(coefficients["frequency"])
+    out = {"frequency": w}
+    for name in COEFFICIENT_NAMES:
+        v = _array(name, coefficients[name], _UNITS[name]).ravel()
+        if v.size != w.size:
+            raise ParameterError(f"{name} has {v.size} values; allowed: one per speed ({w.size})")
+        out[name] = v
+    return out
+
+
+def _speeds(speeds):
+    w = _array("speeds", speeds, "rad/s", low=0.0, low_open=True).ravel()
+    if w.size == 0:
+        raise ParameterError("speeds is empty; allowed: at least one speed (rad/s)")
+    d = np.diff(w)
+    if np.any(d <= 0.0):
+        i = int(np.argmax(d <= 0.0))
+        raise ParameterError(
+            f"speeds must be strictly increasing; speeds[{i + 1}] = {float(w[i + 1])!r} rad/s "
+            f"follows speeds[{i}] = {float(w[i])!r} rad/s")
+    return w
+
+
+def _matrix(name, value, unit):
+    m = _array(name, value, unit)
+    if m.shape != (2, 2):
+        raise ParameterError(f"{name} has shape {m.shape}; allowed shape (2, 2) ({unit}) in (x, y)")
+    return m
+
+
+def _array(name, value, unit, low=None, low_open=False):
+    try:
+        a = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be an array of real numbers ({unit})") from None
+    bad = ~np.isfinite(a)
+    if bad.any():
+        raise ParameterError(f"{name} has a non-finite value {float(a[bad].ravel()[0])!r}; "
+                             f"allowed: finite values ({unit})")
+    if low is not None:
+        bad = a <= low if low_open else a < low
+        if bad.any():
+            br = "(" if low_open else "["
+            raise ParameterError(f"{name} has value {float(a[bad].ravel()[0])!r} out of range; allowed "
+                                 f"range {br}{low!r}, inf) {unit}")
+    return a
+
+
+def _scalar(name, value, unit, low=None, low_open=False):
+    a = _array(name, value, unit, low=low, low_open=low_open)
+    if a.ndim != 0:
+        raise ParameterError(f"{name} must be a scalar ({unit}), got shape {a.shape}")
+    return float(a)
+
+
+def _ross():
+    try:
+        import ross
+    except ImportError as exc:
+        raise ImportError("this function needs ROSS: pip install 'ross-rotordynamics==2.3.0' "
+                          "'plotly<6'") from exc
+    return ross
