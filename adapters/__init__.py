@@ -1,7 +1,16 @@
 """Integrations of foilcoeffs with outside libraries (python-control, ROSS).
 
-Installed as ``foilcoeffs.adapters`` (the folder ``adapters/`` of the source
-tree is mapped onto that name in ``pyproject.toml``), so it cannot collide
-with an unrelated top-level package called ``adapters``.  The adapters use
-only the public API of :mod:`foilcoeffs`; the core never imports them.
+Installed as ``foilcoeffs.adapters``: ``pyproject.toml`` maps the source
+folder ``adapters/`` onto that name, so it cannot collide with an unrelated
+top-level package called ``adapters``; in the source tree
+``foilcoeffs/adapters`` is a symlink to this folder, so the same import path
+works uninstalled.  The adapters use only the public API of
+:mod:`foilcoeffs`; the core never imports them (``foilcoeffs plot`` finds
+:func:`foilcoeffs.adapters.figures.write_figures` through the
+``foilcoeffs.figures`` entry-point group).
+
+Modules: :mod:`~foilcoeffs.adapters.statespace`, ``rotor``, ``supports``,
+``resonance``, ``limitcycle`` (python-control state space),
+:mod:`~foilcoeffs.adapters.describing` (describing function),
+:mod:`~foilcoeffs.adapters.ross_bearing` (ROSS), ``figures``.
 """

@@ -32,8 +32,11 @@ def _best(fn, repeat):
     return best, out
 
 
-def _row(name, value, unit, baseline=None, baseline_name="", target=""):
-    ratio = None if baseline in (None, 0) else value / baseline
+def _row(name, value, unit, baseline=None, baseline_name="", target="", lower_is_better=False):
+    """One result; ``ratio`` is always our speed-up over the baseline (> 1 is faster)."""
+    ratio = None
+    if baseline not in (None, 0) and value:
+        ratio = baseline / value if lower_is_better else value / baseline
     return {"name": name, "value": value, "unit": unit, "baseline": baseline,
             "baseline_name": baseline_name, "ratio": ratio, "target": target}
 
@@ -75,8 +78,10 @@ def run_bench(quick: bool = False) -> list[dict]:
     wr = rng.uniform(50.0, 900.0, n)
     f0 = rng.uniform(50.0, 400.0, n)
     f1 = rng.uniform(0.01, 0.15, n) * f0
-    guess = describing_function_guess(model, m, f0, f1, wr, 4)
-    tt, sol = _best(lambda: solve_batch(model, m, f0, f1, wr, initial=guess), 1 if quick else 2)
+    def batch():
+        guess = describing_function_guess(model, m, f0, f1, wr, 4)
+        return solve_batch(model, m, f0, f1, wr, initial=guess)
+    tt, sol = _best(batch, 1 if quick else 2)
     nb = 10 if quick else 30
     t0 = time.perf_counter()
     okb = sum(baseline_harmonic_balance(model, m, f0[i], f1[i], wr[i])[2] for i in range(nb))
@@ -93,8 +98,9 @@ def run_bench(quick: bool = False) -> list[dict]:
         return sweep_envelope(sine_sweep(model, m, 100.0, 10.0, 50.0, 900.0, dur, initial=init))
     tsw, env = _best(timed_sweep, 1)
     peak_err = abs(env.amplitude.max() / dfb.amplitude.max() - 1)
-    rows.append(_row(f"time-integrated {dur:.0f} s sine sweep (peak within {100 * peak_err:.1f} % of MHB)",
-                     tsw, "s", tb, "MHB batch sweep time"))
+    rows.append(_row(f"MHB batch sweep time vs a {dur:.0f} s time-integrated sine sweep "
+                     f"(peaks agree to {100 * peak_err:.2f} %)", tb, "s", tsw,
+                     "time-integrated slow sine sweep (velocity Verlet)", lower_is_better=True))
 
     # Tables.
     g = TableGrid.default()
@@ -118,7 +124,7 @@ def run_bench(quick: bool = False) -> list[dict]:
 
 def format_rows(rows) -> str:
     """Plain-text table of benchmark rows."""
-    lines = [f"{'benchmark':<72} {'value':>12} {'unit':<7} {'baseline':>12} {'ratio':>9}  target"]
+    lines = [f"{'benchmark':<72} {'value':>12} {'unit':<7} {'baseline':>12} {'speed-up':>9}  target"]
     for r in rows:
         b = "" if r.get("baseline") is None else f"{r['baseline']:12.4g}"
         q = "" if r.get("ratio") is None else f"{r['ratio']:8.1f}x"

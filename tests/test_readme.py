@@ -1,0 +1,27 @@
+"""The README's Python examples run as written, in order, as a new user would."""
+
+import os
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _blocks():
+    text = (ROOT / "README.md").read_text()
+    return re.findall(r"```python\n(.*?)```", text, flags=re.S)
+
+
+@pytest.mark.slow
+def test_readme_examples_run(tmp_path, monkeypatch):
+    blocks = _blocks()
+    assert len(blocks) >= 6
+    monkeypatch.chdir(tmp_path)
+    os.symlink(ROOT / "tables", tmp_path / "tables")
+    ns = {}
+    for i, code in enumerate(blocks):
+        if "ross_bearing" in code:
+            pytest.importorskip("ross")
+        exec(compile(code, f"README.md python block {i}", "exec"), ns)
