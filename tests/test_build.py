@@ -241,3 +241,21 @@ def test_checkpoint_of_another_build_is_refused(tmp_path):
     with pytest.raises(ParameterError, match="belongs to a different build"):
         build_table(NOMINAL, [2.0], [1e-6], [10.0], method="eq10", progress=False,
                     checkpoint=tmp_path)
+
+
+@pytest.mark.slow
+def test_cli_scheduler_address_matches_serial(tmp_path):
+    """`foilcoeffs build --scheduler ADDRESS` on a running Dask cluster."""
+    distributed = pytest.importorskip("dask.distributed")
+    args = ["build", "--method", "mhb", "--frequency-hz", "5,50", "--amplitude-m", "1e-6:1e-4:5",
+            "--static-load-n", "20:400:4", "--formats", "json", "--quiet", "--no-checkpoint"]
+    env = dict(os.environ, SOURCE_DATE_EPOCH="1700000000")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        for name, extra in (("dask", ["--scheduler", cluster.scheduler_address]), ("serial", [])):
+            r = subprocess.run([sys.executable, "-m", "foilcoeffs", *args, *extra,
+                                "--out", str(tmp_path / name)], env=env, capture_output=True,
+                               timeout=300)
+            assert r.returncode == 0, r.stderr.decode()
+    assert ((tmp_path / "dask" / "swanson2006_mhb.json").read_bytes()
+            == (tmp_path / "serial" / "swanson2006_mhb.json").read_bytes())
