@@ -133,7 +133,7 @@ def plot_fig12(path, model: BumpModel | None = None):
     # Swanson's numerical route: 15 kg driven well below resonance, force swept.
     f1 = np.linspace(0.5, 0.99 * f0, 60)
     fs = solve_batch(model, NOMINAL_MASS_KG, f0, f1, w)
-    kz, cz = _force_controlled_coefficients(fs, w)
+    kz, cz = fs.equivalent_coefficients()
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     ax[0].semilogx(amp[ok] * 1e6, k_m[ok] / 1e6, "k", label="MHB, amplitude-controlled, massless")
     ax[0].semilogx(amp * 1e6, k_e / 1e6, "--", color="tab:blue", label="closed form (harmonic x1)")
@@ -152,13 +152,6 @@ def plot_fig12(path, model: BumpModel | None = None):
     for a in ax:
         a.legend(fontsize=7)
     return _save(fig, path)
-
-
-def _force_controlled_coefficients(sol, omega):
-    g1 = sol.force_coefficients[:, 1] - 1j * sol.force_coefficients[:, 2]
-    x1 = sol.coefficients[:, 1] - 1j * sol.coefficients[:, 2]
-    z = g1 / x1
-    return z.real, z.imag / omega
 
 
 def plot_coefficient_maps(path, table=None, frequency_hz: float | None = None):
