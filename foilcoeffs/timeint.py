@@ -24,7 +24,9 @@ harmonic-balance periodic state (or :func:`stuck_periodic_state`), or accept
 the transient; the ``settle`` indicator shows which case you are in.
 
 The Coulomb contrast (Swanson 2006, Fig. 1 and Eq. 1-2) is integrated by
-:func:`coulomb_time_response` with set-valued friction.
+:func:`coulomb_time_response` with set-valued friction; it and
+:class:`CoulombHistory` live in :mod:`foilcoeffs.timeint_coulomb` and are
+re-exported here.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ import pandas as pd
 
 from . import _validate as _v
 from .errors import ParameterError
-from .forcelaw import BumpModel, CoulombModel
+from .forcelaw import BumpModel
 
 __all__ = [
     "TimeHistory",
@@ -150,36 +152,6 @@ class SteadyState(_Frozen):
     x1_end: np.ndarray
     v1_end: np.ndarray
     x2_end: np.ndarray
-
-
-@dataclass(frozen=True)
-class CoulombHistory(_Frozen):
-    """Sampled trajectory of the spring--Coulomb oscillator.
-
-    Attributes
-    ----------
-    t : ndarray
-        Time (s).
-    x : ndarray
-        Displacement (m).
-    v : ndarray
-        Velocity (m/s).
-    friction : ndarray
-        Friction force on the mass, as it enters ``m x'' + k x + friction = load``
-        (N), inside ``[-slip_force, slip_force]``; the step-mean reaction while stuck.
-    load : ndarray
-        Applied force ``F1 cos(omega t)`` (N).
-    stuck : ndarray of bool
-        Whether the mass was stuck over the step ending at this sample
-        (first sample: whether it starts at rest; its ``friction`` is 0).
-    """
-
-    t: np.ndarray
-    x: np.ndarray
-    v: np.ndarray
-    friction: np.ndarray
-    load: np.ndarray
-    stuck: np.ndarray
 
 
 # -- public API -----------------------------------------------------------------
@@ -472,68 +444,6 @@ def steady_state(model: BumpModel, mass, static_load, dynamic_load, omega, initi
         lift_off=lo <= 0.0, x1_end=x1, v1_end=v1, x2_end=x2)
 
 
-def coulomb_time_response(coulomb_model: CoulombModel, mass, dynamic_load, omega, t_end, *,
-                          steps_per_cycle: int = 128, initial=(0.0, 0.0)) -> CoulombHistory:
-    """Trajectory of a spring--Coulomb oscillator (Swanson 2006, Fig. 1, Eq. 1).
-
-    Integrates ``m x'' + k x + friction = F1 cos(omega t)`` with set-valued
-    friction: while the velocity is zero the mass stays stuck as long as
-    ``|applied - k x| <= slip_force``.  Scheme: the trapezoidal rule for the
-    spring and the load with the friction force taken implicitly at the end of
-    the step (a Moreau-type step), which decides stick or slip exactly by
-    solving ``v' = v* - (slip_force / D) Sign(v')``; second order while
-    slipping, first order at stick--slip events.
-
-    Parameters
-    ----------
-    coulomb_model : CoulombModel
-    mass : float
-        Mass (kg), > 0.
-    dynamic_load : float
-        Force amplitude ``F1`` (N), >= 0.
-    omega : float
-        Forcing frequency (rad/s), > 0.
-    t_end : float
-        Duration (s), > 0.
-    steps_per_cycle : int
-        Steps per period of the faster of ``omega`` and ``sqrt(k/m)``, >= 16.
-    initial : tuple of 2 float
-        ``(x, v)`` at ``t = 0`` (m, m/s).
-
-    Returns
-    -------
-    CoulombHistory
-    """
-    if not isinstance(coulomb_model, CoulombModel):
-        raise ParameterError(f"coulomb_model must be a CoulombModel, got {type(coulomb_model).__name__}")
-    m = _v.scalar("mass", mass, low=0.0, low_open=True, unit="kg")
-    f1 = _v.scalar("dynamic_load", dynamic_load, low=0.0, unit="N")
-    w = _v.scalar("omega", omega, low=0.0, low_open=True, unit="rad/s")
-    t_end = _v.scalar("t_end", t_end, low=0.0, low_open=True, unit="s")
-    n = _v.integer("steps_per_cycle", steps_per_cycle, low=MIN_STEPS_PER_CYCLE)
-    x, v = _state(initial, ("x", "v"), ("m", "m/s"))
-    k, fd = coulomb_model.stiffness, coulomb_model.slip_force
-    h, nsteps = _fit_step(t_end, 2.0 * math.pi / (n * max(w, math.sqrt(k / m))))
-    d = m / h + 0.25 * k * h
-    c_v, delta = (m / h - 0.25 * k * h) / d, fd / d
-    xs, vs, fr, ld, st = [x], [v], [0.0], [f1], [v == 0.0]
-    f_prev = f1
-    cos = math.cos
-    for i in range(1, nsteps + 1):
-        f_now = f1 * cos(w * i * h)
-        vstar = c_v * v + (0.5 * (f_prev + f_now) - k * x) / d
-        if abs(vstar) <= delta:
-            vn, lam, stuck = 0.0, d * vstar, True
-        else:
-            s = 1.0 if vstar > 0.0 else -1.0
-            vn, lam, stuck = vstar - s * delta, s * fd, False
-        x += 0.5 * h * (v + vn)
-        v, f_prev = vn, f_now
-        xs.append(x), vs.append(v), fr.append(lam), ld.append(f_now), st.append(stuck)
-    return CoulombHistory(t=np.arange(nsteps + 1) * h, x=np.array(xs), v=np.array(vs),
-                          friction=np.array(fr), load=np.array(ld), stuck=np.array(st))
-
-
 # -- private helpers -------------------------------------------------------------
 
 def _fit_step(duration: float, h_max: float):
@@ -618,3 +528,8 @@ def _integrate(model, m, f0, f1, w0, beta, h, nsteps, state) -> TimeHistory:
     return TimeHistory(t=t, x1=np.array(xs), v1=np.array(vs), x2=np.array(ns),
                        force=np.array(fs), load=f0 + f1 * np.cos(phase),
                        omega=w0 + beta * t, phase=phase)
+
+
+# -- re-exports (at the end: timeint_coulomb imports the helpers above) ------------
+
+from .timeint_coulomb import CoulombHistory, coulomb_time_response  # noqa: E402
