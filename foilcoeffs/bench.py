@@ -13,7 +13,8 @@ import numpy as np
 
 from .baseline import baseline_harmonic_balance, baseline_sweep
 from .build import build_table
-from .continuation import describing_function_guess, frequency_response
+from .continuation import frequency_response
+from .guesses import describing_function_guess
 from .forcelaw import NOMINAL_MASS_KG, BumpModel
 from .grid import TableGrid
 from .harmonic import solve_batch

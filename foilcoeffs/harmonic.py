@@ -45,6 +45,7 @@ from .aft import (AFTResult, _basis, _fd_jacobian, _peak, aft, coefficient_names
                   inertia_diagonal, residual, synthesize)
 from .errors import ParameterError
 from .forcelaw import BumpModel
+from .guesses import amplitude_initial_guess, describing_function_guess, stuck_guess
 from .settings import HarmonicSettings
 
 __all__ = [
@@ -253,7 +254,7 @@ def _solve(J, rhs):
         return np.stack([np.linalg.lstsq(j, r, rcond=None)[0] for j, r in zip(J, rhs)])
 
 
-def _summaries(model, settings, z, G, omega, mass, f0, f1, res, its, excitation=None):
+def _summaries(model, settings, z, omega, mass, f0, f1, res, its, excitation=None):
     b = _basis(settings.harmonics, settings.samples)
     out = aft(model, z, settings, jacobian=False)
     hi, _ = _peak(b, z, out.x1)
@@ -287,16 +288,6 @@ def _broadcast_points(mass, static_load, load2, omega, name2, unit2):
 
 # -- force-controlled solves (Swanson's problem) ------------------------------------
 
-def _stuck_guess(model, mass, f0, f1, omega, n):
-    """Linear response with the stuck slope k1, loaded statically along k_L."""
-    z = np.zeros((f0.size, 2 * n + 1))
-    den = model.k1 - mass * omega**2
-    den = np.where(np.abs(den) < 1e-3 * model.k1, 1e-3 * model.k1, den)
-    z[:, 1] = f1 / den
-    z[:, 0] = f0 / model.loading_stiffness
-    return z
-
-
 def solve_batch(model: BumpModel, mass, static_load, dynamic_load, omega, *,
                 settings: HarmonicSettings = HarmonicSettings(), initial=None) -> BatchSolution:
     """Solve many independent force-controlled points at once (vectorised).
@@ -316,9 +307,11 @@ def solve_batch(model: BumpModel, mass, static_load, dynamic_load, omega, *,
         Excitation frequency (rad/s), > 0.  All four broadcast to one batch.
     settings : HarmonicSettings
     initial : array_like, shape (B, 2 n + 1), optional
-        Starting coefficients (m); default: the linear stuck response.
-        Points that fail from it are retried from the paper's recovery guess
-        (cosine and sine of the fundamental swapped).
+        Starting coefficients (m); default: the describing-function guess
+        (:func:`foilcoeffs.guesses.describing_function_guess`).  Points that
+        fail from it are retried from the paper's recovery guess (cosine and
+        sine of the fundamental swapped), the lower describing-function
+        branch and the stuck linear response.
 
     Returns
     -------
@@ -329,7 +322,7 @@ def solve_batch(model: BumpModel, mass, static_load, dynamic_load, omega, *,
     n = settings.harmonics
     D = inertia_diagonal(m, w, n)
     scale = f0 + f1
-    z0 = _stuck_guess(model, m, f0, f1, w, n) if initial is None else \
+    z0 = describing_function_guess(model, m, f0, f1, w, n) if initial is None else \
         np.array(np.broadcast_to(np.asarray(initial, dtype=float), (f0.size, 2 * n + 1)))
 
     def fun(z, idx):
@@ -342,15 +335,23 @@ def solve_batch(model: BumpModel, mass, static_load, dynamic_load, omega, *,
         return r, J
 
     z, res, its = _newton(fun, z0, scale, settings)
-    bad = np.nonzero(res > settings.tolerance)[0]
-    if bad.size:
-        zr = z0[bad].copy()
-        zr[:, [1, 2]] = zr[:, [2, 1]]
-        zb, rb, ib = _newton(lambda y, i: fun(y, bad[i]), zr, scale[bad], settings)
+    # Recovery for the points that failed: the paper's swap of the
+    # fundamental's cosine and sine, then the lower describing-function
+    # branch, then the stuck linear response.
+    swapped = z0.copy()
+    swapped[:, [1, 2]] = swapped[:, [2, 1]]
+    for retry in (lambda i: swapped[i],
+                  lambda i: describing_function_guess(model, m[i], f0[i], f1[i], w[i], n,
+                                                      branch="lower"),
+                  lambda i: stuck_guess(model, m[i], f0[i], f1[i], w[i], n)):
+        bad = np.nonzero(res > settings.tolerance)[0]
+        if bad.size == 0:
+            break
+        zb, rb, ib = _newton(lambda y, i: fun(y, bad[i]), retry(bad), scale[bad], settings)
         better = rb < res[bad]
         z[bad[better]], res[bad[better]] = zb[better], rb[better]
         its[bad] += ib
-    return _summaries(model, settings, z, None, w, m, f0, f1, res, its)
+    return _summaries(model, settings, z, w, m, f0, f1, res, its)
 
 
 def harmonic_balance(model: BumpModel, mass, static_load, dynamic_load, omega, harmonics: int = 4,
@@ -486,34 +487,5 @@ def solve_amplitude_batch(model: BumpModel, mass, static_load, amplitude, omega,
     z = np.zeros((y.shape[0], size))
     z[:, keep] = y[:, :-2]
     exc = y[:, -2:].copy()
-    return _summaries(model, settings, z, None, w, m, f0, np.hypot(exc[:, 0], exc[:, 1]), res, its,
+    return _summaries(model, settings, z, w, m, f0, np.hypot(exc[:, 0], exc[:, 1]), res, its,
                       excitation=exc)
-
-
-def amplitude_initial_guess(model: BumpModel, mass, static_load, amplitude, omega, harmonics: int):
-    """Starting unknowns for :func:`solve_amplitude_batch` from the closed forms.
-
-    Harmonic displacement of the requested amplitude about the offset of
-    the closed-form loop, with the force fundamental from
-    :func:`~foilcoeffs.energy_coefficients` (clamped to just below lift-off).
-
-    Returns
-    -------
-    ndarray, shape (B, 2 harmonics + 2)
-        ``[X0, Xc1, Xc2, Xs2, ..., F1c, F1s]`` (m, N).
-    """
-    from .closedform import energy_coefficients, loop_corners, stick_amplitude
-
-    m, f0, a, w = np.broadcast_arrays(*(np.asarray(v, dtype=float).ravel()
-                                        for v in (mass, static_load, amplitude, omega)))
-    a_c = np.minimum(a, 0.98 * f0 / model.loading_stiffness)
-    k, c = energy_coefficients(model, f0, a_c, w, on_lift_off="nan")
-    x_max, x_min = loop_corners(model, f0, a_c)
-    stuck = a_c <= stick_amplitude(model, f0)
-    x0 = np.where(stuck, (f0 + model.k1 * a_c) / model.loading_stiffness - a_c, 0.5 * (x_max + x_min))
-    y = np.zeros((f0.size, 2 * harmonics + 2))
-    y[:, 0] = x0
-    y[:, 1] = a
-    y[:, -2] = (k - m * w**2) * a
-    y[:, -1] = -w * c * a
-    return y

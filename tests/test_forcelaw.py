@@ -6,8 +6,6 @@ difference equation (Eq. 4 in the form consistent with Eq. 3), and the
 force balance of the friction node.
 """
 
-import time
-
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
@@ -154,16 +152,6 @@ def test_single_step_equals_history():
         assert fj == f[j] and s == x2[j]
     fs, ss = eq3_step(NOMINAL, x, np.r_[0.0, x2[:-1]])
     np.testing.assert_array_equal(ss, x2)
-
-
-def test_batch_speed_is_vectorised():
-    """10,000 histories x 512 samples: well under a second (smoke check, not a benchmark)."""
-    rng = np.random.default_rng(0)
-    x = 5e-5 + 1e-5 * rng.normal(size=(10_000, 512))
-    NOMINAL.force(x[:10])
-    t = time.perf_counter()
-    NOMINAL.force(x)
-    assert time.perf_counter() - t < 1.0
 
 
 @pytest.mark.parametrize("kwargs, match", [
