@@ -152,7 +152,7 @@ def aft(model: BumpModel, coefficients, settings: HarmonicSettings = HarmonicSet
     # contiguous rows and no transposes are needed.
     x = b.E @ z.T
     hist = np.tile(x, (s + 1, 1))
-    st = play(model, hist, np.zeros(B), sources=jacobian, time_axis=0)
+    st = play(model, hist, np.zeros(B), sources=jacobian, time_axis=0, tail=N)
     x2 = st.x2[s * N:]
     pos = x > 0.0
     f = model.k1 * np.where(pos, x - x2, 0.0)
@@ -165,8 +165,8 @@ def aft(model: BumpModel, coefficients, settings: HarmonicSettings = HarmonicSet
 def _jacobian(model, b: _Basis, st, pos, offset):
     N, B = pos.shape
     m = b.E.shape[1]
-    src = st.source[offset:]
-    slope = st.slope[offset:]
+    src = st.source          # last period only (play's ``tail``)
+    slope = st.slope
     slide = src == (offset + np.arange(N))[:, None]
     k1 = model.k1
     w = k1 * pos * (1.0 - np.where(slide, slope, 0.0))

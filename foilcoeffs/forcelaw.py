@@ -294,7 +294,7 @@ class PlayState(NamedTuple):
 
 
 def play(model: BumpModel, x1: np.ndarray, x2_0: np.ndarray, sources: bool = True,
-         time_axis: int = 1) -> PlayState:
+         time_axis: int = 1, tail: int | None = None) -> PlayState:
     """Node response to a batch of histories, vectorised over the batch.
 
     Equal, sample for sample, to repeated :func:`eq3_step`.  Two exact
@@ -316,6 +316,9 @@ def play(model: BumpModel, x1: np.ndarray, x2_0: np.ndarray, sources: bool = Tru
         Also compute ``source`` and ``slope`` (else they are ``None``).
     time_axis : {1, 0}
         Axis of ``x1`` (and of the outputs) that is time.
+    tail : int, optional
+        Return ``source`` and ``slope`` for the last ``tail`` samples only
+        (source indices still count from the first sample).
 
     Returns
     -------
@@ -344,6 +347,8 @@ def play(model: BumpModel, x1: np.ndarray, x2_0: np.ndarray, sources: bool = Tru
     # d x2 / d x1 at each move (c_L rising, c_U falling, 0 if lifted off),
     # then carried forward to the samples that keep that value.
     c_move = np.where(moved & pos, np.where(x2 > prev, cl, cu), 0.0)
+    if tail is not None:
+        idx = idx[T - tail:]
     slope = np.take_along_axis(c_move, np.maximum(idx, 0), axis=0)
     slope[idx < 0] = 0.0
     if time_axis == 0:

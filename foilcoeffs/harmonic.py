@@ -34,7 +34,7 @@ it reached in the first period (loaded from ``x2 = 0`` up to the largest
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
@@ -203,6 +203,11 @@ class BatchSolution:
         return df
 
 
+#: Newton iterations allowed to each recovery attempt of a failed point; a
+#: good start converges in under 10 (the stick/slip pattern settles fast).
+_RETRY_ITERATIONS = 12
+
+
 # -- batched damped Newton ----------------------------------------------------------
 
 def _newton(fun: Callable, y0: np.ndarray, scale: np.ndarray, settings: HarmonicSettings):
@@ -340,6 +345,8 @@ def solve_batch(model: BumpModel, mass, static_load, dynamic_load, omega, *,
     # branch, then the stuck linear response.
     swapped = z0.copy()
     swapped[:, [1, 2]] = swapped[:, [2, 1]]
+    retry_settings = replace(settings, max_iterations=min(settings.max_iterations,
+                                                          _RETRY_ITERATIONS))
     for retry in (lambda i: swapped[i],
                   lambda i: describing_function_guess(model, m[i], f0[i], f1[i], w[i], n,
                                                       branch="lower"),
@@ -347,7 +354,7 @@ def solve_batch(model: BumpModel, mass, static_load, dynamic_load, omega, *,
         bad = np.nonzero(res > settings.tolerance)[0]
         if bad.size == 0:
             break
-        zb, rb, ib = _newton(lambda y, i: fun(y, bad[i]), retry(bad), scale[bad], settings)
+        zb, rb, ib = _newton(lambda y, i: fun(y, bad[i]), retry(bad), scale[bad], retry_settings)
         better = rb < res[bad]
         z[bad[better]], res[bad[better]] = zb[better], rb[better]
         its[bad] += ib
