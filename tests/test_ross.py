@@ -334,3 +334,35 @@ def test_write_figures(ross, tmp_path):
     paths = rb.write_figures(tmp_path) + describing.write_figures(tmp_path)
     assert [p.name for p in paths] == ["ross_unbalance_response.png", "describing_function_nyquist.png"]
     assert all(p.stat().st_size > 10_000 for p in paths)
+
+
+def _adapter_rotor(provider, speed):
+    """The same rigid rotor built with the state-space adapter: the bearings'
+    translational stiffness and damping enter as two adapter supports on
+    (x, y); their tilt terms (z^2 K) stay in the base matrices."""
+    from foilcoeffs.adapters import statespace as ss
+    kb, cb = provider(speed / (2 * np.pi))
+    m, k, c, g = _rigid_matrices(kb, cb, speed)
+    k_base, c_base = k.copy(), c.copy()
+    k_base[:2, :2] -= 2 * kb
+    c_base[:2, :2] -= 2 * cb
+    supports = tuple(ss.Support.fixed(("x", "y"), kb, cb, name=b) for b in ("A", "B"))
+    return ss.SupportedRotor(m, c_base, k_base, supports, gyroscopic=g / speed, speed_rad_s=speed,
+                             dof_names=("x", "y", "alpha", "beta")).assemble()
+
+
+@pytest.mark.parametrize("speed", SPEEDS[[1, 6]], ids=["100Hz", "350Hz"])
+def test_ross_matches_statespace_adapter(rotor, provider, speed):
+    """run_modal and run_unbalance_response against the python-control model."""
+    asm = _adapter_rotor(provider, speed)
+    modal = rotor.run_modal(speed=float(speed), sparse=False)
+    err = _nearest_rel_errors(asm.eigenvalues(), modal.evalues)
+    assert np.all(err < RIGID_LIMIT_RTOL), f"eigenvalue errors {err}"
+    sys = asm.statespace()
+    force = UNBALANCE * speed**2 * np.array([1.0, -1j, 0.0, 0.0])
+    q = sys(1j * speed) @ force                     # outputs q[x], q[y], q[alpha], q[beta] (m, rad)
+    resp = rotor.run_unbalance_response(node=N_ELEMENTS // 2, unbalance_magnitude=UNBALANCE,
+                                        unbalance_phase=0.0, frequency=np.array([speed]))
+    nd = rotor.number_dof
+    got = resp.forced_resp[nd * (N_ELEMENTS // 2): nd * (N_ELEMENTS // 2) + 2, 0]
+    np.testing.assert_allclose(got, q[:2], rtol=RIGID_LIMIT_RTOL, atol=0)
