@@ -30,6 +30,7 @@ from .closedform import (
     stick_amplitude,
 )
 from .errors import (
+    ConvergenceError,
     ConvergenceWarning,
     ExtrapolationWarning,
     FoilcoeffsError,
@@ -57,6 +58,6 @@ __all__ = [
     "BumpModel", "CoulombModel", "NOMINAL_MASS_KG", "loading_unloading_path", "trace_loop",
     "eq10_damping", "eq10_damping_printed", "energy_coefficients", "force_driven_coefficients",
     "liftoff_amplitude", "loop_corners", "loop_energy", "stick_amplitude",
-    "ConvergenceWarning", "ExtrapolationWarning", "FoilcoeffsError", "InvalidCellError",
+    "ConvergenceError", "ConvergenceWarning", "ExtrapolationWarning", "FoilcoeffsError", "InvalidCellError",
     "LiftOffError", "OutOfRangeError", "ParameterError", "TableFormatError",
 ]

@@ -14,6 +14,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from .errors import ParameterError
 from .forcelaw import BumpModel, play
 from .settings import HarmonicSettings
 
@@ -143,9 +144,21 @@ def aft(model: BumpModel, coefficients, settings: HarmonicSettings = HarmonicSet
     Returns
     -------
     AFTResult
+
+    Raises
+    ------
+    ParameterError
+        If ``coefficients`` is not ``(B, 2 n + 1)`` or not finite.
     """
     z = np.atleast_2d(np.asarray(coefficients, dtype=float))
     n, N, s = settings.harmonics, settings.samples, settings.settle_cycles
+    if z.ndim != 2 or z.shape[1] != 2 * n + 1:
+        raise ParameterError(
+            f"coefficients must have shape (B, {2 * n + 1}) for {n} harmonics, got {z.shape}")
+    if not np.isfinite(z).all():
+        raise ParameterError(
+            f"coefficients must be finite; row {int(np.nonzero(~np.isfinite(z).all(axis=1))[0][0])} "
+            "is not")
     b = _basis(n, N)
     B = z.shape[0]
     # Time-major (samples, batch) layout: the per-sample clip then reads
@@ -258,6 +271,11 @@ def half_range(coefficients, samples: int = 256):
         Harmonic coefficients (m).
     samples : int
         Samples used to locate the extremes.
+
+    Returns
+    -------
+    ndarray, shape (B,)
+        Half the difference of the largest and smallest value (m).
     """
     z = np.atleast_2d(np.asarray(coefficients, dtype=float))
     b = _basis((z.shape[1] - 1) // 2, samples)

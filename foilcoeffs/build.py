@@ -220,7 +220,7 @@ def _unknowns(sol):
 def _better(a, b):
     """Point-wise pick of the solution with the smaller residual."""
     from .harmonic import BatchSolution
-    pick = b.residual < a.residual
+    pick = (b.residual < a.residual) | (np.isfinite(b.residual) & ~np.isfinite(a.residual))
     kw = {}
     for f in BatchSolution.__dataclass_fields__:
         va, vb = getattr(a, f), getattr(b, f)

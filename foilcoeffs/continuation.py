@@ -14,14 +14,17 @@ and reports them.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pandas as pd
 
 from . import _validate as _v
-from .errors import ParameterError
+from .errors import ConvergenceError, ConvergenceWarning, ParameterError
 from .forcelaw import BumpModel
 from .guesses import describing_function_guess
 from .harmonic import (
+    _improves,
     BatchSolution,
     HarmonicSettings,
     _summaries,
@@ -74,6 +77,8 @@ def frequency_response(model: BumpModel, mass, static_load, dynamic_load, omega,
     if method not in _METHODS:
         raise ParameterError(f"method must be one of {_METHODS}, got {method!r}")
     mass = _v.scalar("mass", mass, low=0.0, low_open=True, unit="kg")
+    static_load = _v.scalar("static_load", static_load, low=0.0, low_open=True, unit="N")
+    dynamic_load = _v.scalar("dynamic_load", dynamic_load, low=0.0, unit="N")
     w = _v.array("omega", omega, low=0.0, low_open=True, unit="rad/s")
     if w.ndim != 1 or w.size == 0:
         raise ParameterError(f"omega must be a non-empty 1-D array, got shape {w.shape}")
@@ -85,6 +90,11 @@ def frequency_response(model: BumpModel, mass, static_load, dynamic_load, omega,
         sol = _repair(model, mass, static_load, dynamic_load, w, settings, sol)
     else:
         sol = _sequential(model, mass, static_load, dynamic_load, w, settings)
+    bad = ~sol.converged
+    if bad.any():
+        warnings.warn(ConvergenceWarning(
+            f"{int(bad.sum())} of {bad.size} frequencies did not converge (first at omega = "
+            f"{float(w[bad][0])!r} rad/s); they are flagged converged=False"), stacklevel=2)
     return sol.to_dataframe()
 
 
@@ -102,7 +112,7 @@ def _sequential(model, mass, f0, f1, w, settings) -> BatchSolution:
                                                     branch="lower"),
                           None):
                 s2 = solve_batch(model, mass, f0, f1, wi, settings=settings, initial=guess)
-                if s2.residual[0] < s.residual[0]:
+                if _improves(s2.residual[:1], s.residual[:1])[0]:
                     s = s2
                 if s.converged[0]:
                     break
@@ -125,7 +135,7 @@ def _repair(model, mass, f0, f1, w, settings, sol: BatchSolution) -> BatchSoluti
             continue
         j = good[np.argmin(np.abs(good - i))]
         s = solve_batch(model, mass, f0, f1, w[i], settings=settings, initial=z_all[j][None])
-        if s.residual[0] < pts[i].residual:
+        if _improves(s.residual[:1], np.array([pts[i].residual]))[0]:
             pts[i] = s.point(0)
             z_all[i] = s.coefficients[0]
             ok[i] = s.converged[0]
@@ -219,6 +229,10 @@ def arclength_response(model: BumpModel, mass, static_load, dynamic_load, omega_
         return r / scale, J / scale
 
     first = solve_batch(model, mass, f0, f1, w0, settings=settings)
+    if not first.converged[0]:
+        raise ConvergenceError(
+            f"arclength_response: the starting point at omega_start = {w0!r} rad/s did not "
+            f"converge (residual {float(first.residual[0]):.3g}); start at another frequency")
     u = np.r_[first.coefficients[0] / zref, w0 / wref]
     direction = np.sign(w1 - w0)
     r, J = rj(u)

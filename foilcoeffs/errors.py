@@ -14,6 +14,7 @@ __all__ = [
     "OutOfRangeError",
     "InvalidCellError",
     "TableFormatError",
+    "ConvergenceError",
     "ConvergenceWarning",
     "ExtrapolationWarning",
 ]
@@ -41,6 +42,10 @@ class InvalidCellError(FoilcoeffsError):
 
 class TableFormatError(FoilcoeffsError):
     """A table file is truncated, edited, or does not match its metadata."""
+
+
+class ConvergenceError(FoilcoeffsError):
+    """A solve that a procedure cannot do without did not converge."""
 
 
 class ConvergenceWarning(UserWarning):

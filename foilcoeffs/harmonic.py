@@ -34,6 +34,7 @@ it reached in the first period (loaded from ``x2 = 0`` up to the largest
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field, replace
 from typing import Callable
 
@@ -43,7 +44,7 @@ import pandas as pd
 from . import _validate as _v
 from .aft import (AFTResult, _basis, _fd_jacobian, _peak, aft, coefficient_names, half_range,
                   inertia_diagonal, residual, synthesize)
-from .errors import ParameterError
+from .errors import ConvergenceWarning, ParameterError
 from .forcelaw import BumpModel
 from .guesses import amplitude_initial_guess, describing_function_guess, stuck_guess
 from .settings import HarmonicSettings
@@ -138,7 +139,17 @@ class BatchSolution:
     omega, mass, static_load, dynamic_load : ndarray, shape (B,)
         Operating points (rad/s, kg, N, N).  For amplitude-controlled
         solves ``dynamic_load`` is the magnitude of the force found.
-    amplitude, friction_amplitude, phase_deg, residual : ndarray, shape (B,)
+    amplitude : ndarray, shape (B,)
+        Half the peak-to-peak of ``x1`` (m).
+    friction_amplitude : ndarray, shape (B,)
+        Half the peak-to-peak of the node ``x2`` (m).
+    phase_deg : ndarray, shape (B,)
+        Phase lag of the displacement fundamental behind the excitation
+        (deg), wrapped to [-90, 270).
+    residual : ndarray, shape (B,)
+        Infinity norm of the residual over a force scale (dimensionless):
+        ``F0 + F1`` for force-controlled solves, ``F0 + k1 a`` for
+        amplitude-controlled ones.
     converged, lift_off, stuck : ndarray of bool, shape (B,)
     iterations : ndarray of int, shape (B,)
     excitation : ndarray, shape (B, 2)
@@ -176,6 +187,9 @@ class BatchSolution:
     def equivalent_coefficients(self):
         """``K + i omega C = G1 / X1``: first-harmonic bump stiffness and damping.
 
+        NaN where the displacement has no fundamental (``X1 = 0``, e.g. no
+        dynamic load), since the ratio is then undefined.
+
         Returns
         -------
         K : ndarray
@@ -185,7 +199,8 @@ class BatchSolution:
         """
         g1 = self.force_coefficients[:, 1] - 1j * self.force_coefficients[:, 2]
         x1 = self.coefficients[:, 1] - 1j * self.coefficients[:, 2]
-        z = g1 / x1
+        with np.errstate(invalid="ignore", divide="ignore"):
+            z = np.where(x1 != 0, g1 / np.where(x1 != 0, x1, 1.0), np.nan)
         return z.real, z.imag / self.omega
 
     def to_dataframe(self) -> pd.DataFrame:
@@ -223,7 +238,7 @@ def _newton(fun: Callable, y0: np.ndarray, scale: np.ndarray, settings: Harmonic
     idx = np.arange(B)
     r, J = fun(y, idx)
     res = np.abs(r).max(axis=1) / scale
-    active = res > settings.tolerance
+    active = ~(res <= settings.tolerance)          # NaN counts as not converged
     for _ in range(settings.max_iterations):
         a = np.nonzero(active)[0]
         if a.size == 0:
@@ -240,7 +255,7 @@ def _newton(fun: Callable, y0: np.ndarray, scale: np.ndarray, settings: Harmonic
             cand = y[a[todo]] + alpha[todo, None] * step[todo]
             rc, Jc = fun(cand, a[todo])
             resc = np.abs(rc).max(axis=1) / scale[a[todo]]
-            ok = (resc < res[a[todo]]) | (_ls == 8)
+            ok = (resc < res[a[todo]]) | ~np.isfinite(res[a[todo]]) | (_ls == 8)
             sel = todo[ok]
             y_new[sel], r_new[sel], J_new[sel], res_new[sel] = cand[ok], rc[ok], Jc[ok], resc[ok]
             todo = todo[~ok]
@@ -248,8 +263,23 @@ def _newton(fun: Callable, y0: np.ndarray, scale: np.ndarray, settings: Harmonic
                 break
             alpha[todo] *= 0.5
         y[a], r[a], J[a], res[a] = y_new, r_new, J_new, res_new
-        active[a] = res_new > settings.tolerance
+        active[a] = ~(res_new <= settings.tolerance)
     return y, res, its
+
+
+def _initial(initial, shape, layout):
+    """Starting values broadcast to ``shape``, finite, or a clear error."""
+    a = _v.array("initial", initial)
+    try:
+        return np.array(np.broadcast_to(a, shape))
+    except ValueError:
+        raise ParameterError(f"initial has shape {a.shape}; expected {shape} (or broadcastable), "
+                             f"layout {layout}") from None
+
+
+def _improves(new, old):
+    """Element-wise: ``new`` is a smaller residual than ``old`` (any finite beats NaN)."""
+    return (new < old) | (np.isfinite(new) & ~np.isfinite(old))
 
 
 def _solve(J, rhs):
@@ -303,7 +333,7 @@ def solve_batch(model: BumpModel, mass, static_load, dynamic_load, omega, *,
     ----------
     model : BumpModel
     mass : array_like
-        Mass (kg), > 0 (0 allowed: a massless, quasi-static bump).
+        Mass (kg), >= 0 (0 is a massless, quasi-static bump).
     static_load : array_like
         Static force ``F0`` (N), > 0.
     dynamic_load : array_like
@@ -328,7 +358,7 @@ def solve_batch(model: BumpModel, mass, static_load, dynamic_load, omega, *,
     D = inertia_diagonal(m, w, n)
     scale = f0 + f1
     z0 = describing_function_guess(model, m, f0, f1, w, n) if initial is None else \
-        np.array(np.broadcast_to(np.asarray(initial, dtype=float), (f0.size, 2 * n + 1)))
+        _initial(initial, (f0.size, 2 * n + 1), "[X0, Xc1, Xs1, ...] (m)")
 
     def fun(z, idx):
         out = aft(model, z, settings, jacobian=settings.jacobian == "analytic")
@@ -351,11 +381,11 @@ def solve_batch(model: BumpModel, mass, static_load, dynamic_load, omega, *,
                   lambda i: describing_function_guess(model, m[i], f0[i], f1[i], w[i], n,
                                                       branch="lower"),
                   lambda i: stuck_guess(model, m[i], f0[i], f1[i], w[i], n)):
-        bad = np.nonzero(res > settings.tolerance)[0]
+        bad = np.nonzero(~(res <= settings.tolerance))[0]
         if bad.size == 0:
             break
         zb, rb, ib = _newton(lambda y, i: fun(y, bad[i]), retry(bad), scale[bad], retry_settings)
-        better = rb < res[bad]
+        better = _improves(rb, res[bad])
         z[bad[better]], res[bad[better]] = zb[better], rb[better]
         its[bad] += ib
     return _summaries(model, settings, z, w, m, f0, f1, res, its)
@@ -410,8 +440,14 @@ def harmonic_balance(model: BumpModel, mass, static_load, dynamic_load, omega, h
                 f"initial must have shape ({settings.size},) for {settings.harmonics} harmonics, "
                 f"got {initial.shape}")
         initial = initial[None]
-    return solve_batch(model, mass, static_load, dynamic_load, omega, settings=settings,
-                       initial=initial).point(0)
+    sol = solve_batch(model, mass, static_load, dynamic_load, omega, settings=settings,
+                      initial=initial).point(0)
+    if not sol.converged:
+        warnings.warn(ConvergenceWarning(
+            f"harmonic balance at omega = {sol.omega!r} rad/s did not converge: residual "
+            f"{sol.residual:.3g} > tolerance {settings.tolerance:g} after {sol.iterations} "
+            "iterations; the result is flagged converged=False"), stacklevel=2)
+    return sol
 
 
 def _resize(z, harmonics):
@@ -466,7 +502,7 @@ def solve_amplitude_batch(model: BumpModel, mass, static_load, amplitude, omega,
     if initial is None:
         y0 = amplitude_initial_guess(model, m, f0, a, w, n)
     else:
-        y0 = np.array(np.broadcast_to(np.asarray(initial, dtype=float), (f0.size, size + 1)))
+        y0 = _initial(initial, (f0.size, size + 1), "[X0, Xc1, Xc2, Xs2, ..., F1c, F1s] (m, N)")
     scale = f0 + model.k1 * a
 
     def fun(y, idx):

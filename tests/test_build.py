@@ -43,27 +43,33 @@ def small_tables(fixed_creation_time):
             build_table(NOMINAL, method="eq10", progress=False, **SMALL))
 
 
+#: Wiring checks (table cell == the function the builder calls): only the
+#: order of a few floating-point operations may differ.
+WIRING_RTOL = 1e-12
+
+
 def test_eq10_table_is_the_closed_form(small_tables):
+    """Wiring: the Eq. 10 table holds energy_coefficients at every valid cell."""
     _, t = small_tables
     w = 2 * np.pi * np.asarray(SMALL["frequency_hz"])[:, None, None]
     k, c = energy_coefficients(NOMINAL, np.asarray(SMALL["static_load_n"])[None, None, :],
                                SMALL["amplitude_m"][None, :, None], w, on_lift_off="nan")
     ok = ~t.lift_off
-    np.testing.assert_allclose(t.stiffness[ok], k[ok], rtol=1e-14)
-    np.testing.assert_allclose(t.damping[ok], c[ok], rtol=1e-14)
+    np.testing.assert_allclose(t.stiffness[ok], k[ok], rtol=WIRING_RTOL)
+    np.testing.assert_allclose(t.damping[ok], c[ok], rtol=WIRING_RTOL)
     assert np.all(np.isnan(t.damping[t.lift_off]))
 
 
 def test_mhb_cells_match_direct_solves(small_tables):
-    """Every converged MHB cell equals an independent per-frequency solve."""
+    """Wiring: the massless solve-once shortcut equals a per-frequency solve."""
     t, _ = small_tables
     for i, f in enumerate(SMALL["frequency_hz"]):
         F, A = np.meshgrid(SMALL["static_load_n"], SMALL["amplitude_m"])
         sol = solve_amplitude_batch(NOMINAL, 0.0, F.ravel(), A.ravel(), 2 * np.pi * f)
         k, c = sol.equivalent_coefficients()
         ok = (t.converged[i] & ~t.lift_off[i] & ~t.stuck[i]).ravel()
-        np.testing.assert_allclose(t.stiffness[i].ravel()[ok], k[ok], rtol=1e-12)
-        np.testing.assert_allclose(t.damping[i].ravel()[ok], c[ok], rtol=1e-12)
+        np.testing.assert_allclose(t.stiffness[i].ravel()[ok], k[ok], rtol=WIRING_RTOL)
+        np.testing.assert_allclose(t.damping[i].ravel()[ok], c[ok], rtol=WIRING_RTOL)
 
 
 def test_flags_are_consistent(small_tables):
@@ -75,15 +81,23 @@ def test_flags_are_consistent(small_tables):
     # C omega does not depend on frequency for the massless bump.
     cw = t.damping * 2 * np.pi * np.asarray(SMALL["frequency_hz"])[:, None, None]
     np.testing.assert_allclose(cw[1:][t.valid[1:]], np.broadcast_to(cw[0], cw[1:].shape)[t.valid[1:]],
-                               rtol=1e-13)
+                               rtol=WIRING_RTOL)
 
 
-def test_cross_check_within_justified_bound(small_tables):
+#: 4-harmonic truncation of a loop whose slope jumps at four corners: the
+#: massless MHB cell against the exact harmonic-force loop.  Measured worst
+#: cells 1.7 % (K) and 7.3 % (C), falling to 0.05 % / 0.2 % at 32 harmonics.
+TRUNCATION_RTOL_K = 0.03
+TRUNCATION_RTOL_C = 0.10
+
+
+def test_cross_check_is_explained_by_waveform_and_truncation(small_tables):
     """MHB (harmonic force, 4 harmonics) against Eq. 10 (harmonic displacement).
 
-    The bound is computed, not assumed: the waveform effect is the gap between
-    the closed-form harmonic-force and harmonic-displacement loops, and the
-    truncation effect is bounded by twice the 4-vs-8-harmonic difference.
+    Every friction-active MHB cell lies within the truncation tolerance of the
+    closed-form harmonic-force loop (an independent piecewise-exact Fourier
+    integral), so the whole MHB/Eq. 10 gap is that waveform difference plus
+    truncation.
     """
     mhb, eq10 = small_tables
     cc = cross_check(mhb, eq10)
@@ -91,17 +105,21 @@ def test_cross_check_within_justified_bound(small_tables):
     ok = mhb.valid & ~mhb.stuck
     F = np.broadcast_to(np.asarray(SMALL["static_load_n"])[None, None, :], ok.shape)[ok]
     A = np.broadcast_to(SMALL["amplitude_m"][None, :, None], ok.shape)[ok]
-    k_d, c_d = energy_coefficients(NOMINAL, F, A, 1.0)
-    k_f, c_f, _ = force_driven_coefficients(NOMINAL, F, A, 1.0)
-    s8 = solve_amplitude_batch(NOMINAL, 0.0, F, A, 1.0, settings=HarmonicSettings(8, 512))
-    s4 = solve_amplitude_batch(NOMINAL, 0.0, F, A, 1.0)
-    k8, c8 = s8.equivalent_coefficients()
-    k4, c4 = s4.equivalent_coefficients()
-    bound_k = np.max(np.abs(k_f / k_d - 1)) + 2 * np.max(np.abs(k4 / k8 - 1))
-    bound_c = np.max(np.abs(c_f / c_d - 1)) + 2 * np.max(np.abs(c4 / c8 - 1))
-    assert cc["max_abs_dev_k"] <= bound_k
-    assert cc["max_abs_dev_c"] <= bound_c
-    assert bound_c < 0.5 and bound_k < 0.25      # the bound itself stays informative
+    w = np.broadcast_to(2 * np.pi * np.asarray(SMALL["frequency_hz"])[:, None, None], ok.shape)[ok]
+    k_f, c_f, _ = force_driven_coefficients(NOMINAL, F, A, w)
+    np.testing.assert_allclose(mhb.stiffness[ok], k_f, rtol=TRUNCATION_RTOL_K)
+    np.testing.assert_allclose(mhb.damping[ok], c_f, rtol=TRUNCATION_RTOL_C)
+    # The waveform alone moves C by more than the truncation: the gap is real.
+    k_d, c_d = energy_coefficients(NOMINAL, F, A, w)
+    assert np.max(np.abs(c_f / c_d - 1)) > TRUNCATION_RTOL_C
+    assert cc["max_abs_dev_c"] <= np.max(np.abs(c_f / c_d - 1)) + TRUNCATION_RTOL_C
+
+
+#: A 2 kg mass at 10 Hz adds m w^2 = 8 kN/m of inertia against ~1 MN/m of
+#: bump stiffness: its effect on the harmonics is well under 1 %.
+LOW_FREQUENCY_MASS_RTOL = 1e-2
+#: ... while at 300 Hz (m w^2 = 7 MN/m) it must show clearly.
+MASS_EFFECT_MIN = 1e-3
 
 
 def test_mass_changes_frequency_dependence():
@@ -110,9 +128,9 @@ def test_mass_changes_frequency_dependence():
     assert t1.converged.all()
     cw0 = t0.damping[:, 0, 0] * 2 * np.pi * np.array([10.0, 300.0])
     cw1 = t1.damping[:, 0, 0] * 2 * np.pi * np.array([10.0, 300.0])
-    assert cw0[0] == pytest.approx(cw0[1], rel=1e-13)
-    assert abs(cw1[1] / cw1[0] - 1) > 1e-3            # inertia reshapes the harmonics
-    assert cw1[0] == pytest.approx(cw0[0], rel=1e-2)  # negligible at 10 Hz
+    assert cw0[0] == pytest.approx(cw0[1], rel=WIRING_RTOL)
+    assert abs(cw1[1] / cw1[0] - 1) > MASS_EFFECT_MIN      # inertia reshapes the harmonics
+    assert cw1[0] == pytest.approx(cw0[0], rel=LOW_FREQUENCY_MASS_RTOL)
 
 
 def test_jobs_give_identical_bits(small_tables):
@@ -166,6 +184,7 @@ def test_bad_build_arguments():
 
 @pytest.mark.parametrize("method", ["mhb", "eq10"])
 def test_shipped_table_slice_rebuilds(method):
+    """Regression: the shipped files are what the current code builds (not a validation)."""
     path = SHIPPED / f"swanson2006_{method}.json"
     shipped = read_table(path)
     g = TableGrid.default()

@@ -19,6 +19,10 @@ NOMINAL = BumpModel.swanson2006()
 #: rounding, so the closed form must match to the issue's 1e-9.
 ENERGY_RTOL = 1e-9
 
+#: Same expression evaluated by numpy and by sympy's lambdify: only the
+#: order of operations differs (cancellation near the stick threshold).
+SYMBOLIC_RTOL = 1e-10
+
 #: In-phase harmonic by a 2^17-point rectangle rule of a function with four
 #: kinks per period: the error is O(h^2) per kink, about 1e-9 here.
 FOURIER_RTOL = 1e-7
@@ -69,7 +73,7 @@ def test_implementation_matches_symbolic_corrected_form():
         xa = np.exp(rng.uniform(np.log(stick_amplitude(m, f0)), np.log(liftoff_amplitude(m, f0))))
         w = rng.uniform(1.0, 1e4)
         assert float(eq10_damping(m, f0, xa, w)) == pytest.approx(
-            f(m.k1, m.k2, m.gamma_mu, f0, xa, w), rel=1e-10)
+            f(m.k1, m.k2, m.gamma_mu, f0, xa, w), rel=SYMBOLIC_RTOL)
 
 
 # -- numerical loop of the force law ------------------------------------------

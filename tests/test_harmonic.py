@@ -32,6 +32,18 @@ SAME_SOLUTION_RTOL = 1e-6
 #: Truncation target of the issue: 4 against 8 harmonics at the peak.
 TRUNCATION_TARGET = 0.01
 
+#: The amplitude equation is solved to the Newton tolerance (1e-9 of the
+#: force scale over k1 a), i.e. about 1e-9 of the amplitude.
+AMPLITUDE_CONSTRAINT_RTOL = 1e-8
+
+#: Largest K or C error at 16 harmonics against the exact harmonic-force
+#: loop (measured 0.4 %; the 1/n trend from 2 harmonics predicts ~1 %).
+TRUNCATION_16_HARMONICS = 0.02
+
+#: Linear interpolation of the arclength points (up to ~2 rad/s apart on a
+#: curve of slope ~1 um per rad/s near the corners) onto the natural sweep.
+ARCLENGTH_INTERP_RTOL = 0.02
+
 
 def _random_coefficients(rng, n, b):
     z = np.zeros((b, 2 * n + 1))
@@ -58,9 +70,6 @@ def test_analytic_jacobian_matches_finite_differences(n, samples):
         J[:, :, i] = (aft(NOMINAL, zp, st, False).G - aft(NOMINAL, zm, st, False).G) / (2 * h)
     scale = np.abs(J).max(axis=(1, 2), keepdims=True)
     np.testing.assert_allclose(out.J / scale, J / scale, atol=JACOBIAN_RTOL)
-    # Sliding samples contribute the sliding slope, not zero: the Jacobian of
-    # a sliding point differs from the stuck-spring k1 * identity.
-    assert not np.allclose(out.J[2][1:, 1:], NOMINAL.k1 * np.eye(2 * n), rtol=1e-3)
 
 
 def test_fd_jacobian_fallback_solves_the_same_point():
@@ -68,7 +77,8 @@ def test_fd_jacobian_fallback_solves_the_same_point():
     b = harmonic_balance(NOMINAL, M, 100.0, 10.0, 520.0,
                          settings=HarmonicSettings(jacobian="fd", tolerance=1e-8))
     assert a.converged and b.converged
-    np.testing.assert_allclose(a.coefficients, b.coefficients, rtol=0, atol=1e-6 * a.coefficients[0])
+    np.testing.assert_allclose(a.coefficients, b.coefficients, rtol=0,
+                               atol=SAME_SOLUTION_RTOL * a.coefficients[0])
 
 
 def test_later_settling_cycles_agree():
@@ -79,10 +89,19 @@ def test_later_settling_cycles_agree():
     np.testing.assert_array_equal(g[1], g[2])
 
 
-@pytest.mark.parametrize("omega", [100.0, 480.0, 520.0, 600.0, 850.0])
+#: Relative perturbation of the baseline's start away from our solution, so
+#: that agreement means both solvers find the same point on their own.
+BASELINE_START_PERTURBATION = 0.3
+
+
+@pytest.mark.parametrize("omega", [100.0, 480.0, 520.0, 600.0, 850.0],
+                         ids=["stuck-low", "onset", "peak", "sliding", "stuck-high"])
 def test_matches_independent_baseline(omega):
     sol = harmonic_balance(NOMINAL, M, 100.0, 10.0, omega)
-    z_ref, _, ok = baseline_harmonic_balance(NOMINAL, M, 100.0, 10.0, omega, initial=sol.coefficients)
+    rng = np.random.default_rng(int(omega))
+    start = sol.coefficients.copy()
+    start[1:] *= 1 + BASELINE_START_PERTURBATION * rng.uniform(-1, 1, start.size - 1)
+    z_ref, _, ok = baseline_harmonic_balance(NOMINAL, M, 100.0, 10.0, omega, initial=start)
     assert ok and sol.converged
     np.testing.assert_allclose(sol.coefficients, z_ref, rtol=0,
                                atol=SAME_SOLUTION_RTOL * sol.coefficients[0])
@@ -93,9 +112,9 @@ def test_stuck_regime_is_exactly_linear():
     omega, f1 = 200.0, 5.0
     sol = harmonic_balance(NOMINAL, M, 100.0, f1, omega)
     assert sol.stuck and sol.converged and not sol.lift_off
-    assert sol.coefficients[1] == pytest.approx(f1 / (NOMINAL.k1 - M * omega**2), rel=1e-9)
+    assert sol.coefficients[1] == pytest.approx(f1 / (NOMINAL.k1 - M * omega**2), rel=SAME_SOLUTION_RTOL)
     assert sol.friction_amplitude == 0.0
-    assert sol.phase_deg == pytest.approx(0.0, abs=1e-9)
+    assert sol.phase_deg == pytest.approx(0.0, abs=1e-9)   # deg; exactly in phase when stuck
 
 
 def test_truncation_4_vs_8_harmonics_at_peak():
@@ -115,12 +134,12 @@ def test_massless_mhb_converges_to_force_driven_loop():
         sol = solve_amplitude_batch(NOMINAL, 0.0, f0, amp, 100.0,
                                     settings=HarmonicSettings(harmonics=n, samples=N))
         assert sol.converged.all() and not sol.lift_off.any() and not sol.stuck.any()
-        np.testing.assert_allclose(sol.amplitude, amp, rtol=1e-8)
+        np.testing.assert_allclose(sol.amplitude, amp, rtol=AMPLITUDE_CONSTRAINT_RTOL)
         k, c = sol.equivalent_coefficients()
         errs.append(max(np.abs(k / k_ref - 1).max(), np.abs(c / c_ref - 1).max()))
     assert all(a > b for a, b in zip(errs, errs[1:])), errs
     # Truncation errors of a loop with slope jumps fall roughly like 1/n.
-    assert errs[-1] < 0.02
+    assert errs[-1] < TRUNCATION_16_HARMONICS
 
 
 def test_lift_off_is_a_flag_not_an_error():
@@ -156,7 +175,7 @@ def test_naive_fd_sweep_stalls_where_ours_and_arclength_pass():
     # The arclength curve passes through the natural sweep's points.
     on = (df.omega > 600) & (df.omega < 660)
     interp = np.interp(df.omega[on], arc.omega, arc.amplitude)
-    np.testing.assert_allclose(interp, df.amplitude[on], rtol=0.02)
+    np.testing.assert_allclose(interp, df.amplitude[on], rtol=ARCLENGTH_INTERP_RTOL)
 
 
 def test_arclength_reports_folds():

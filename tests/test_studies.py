@@ -17,6 +17,22 @@ M = NOMINAL_MASS_KG
 #: integrated steady state; measured worst case 0.45 % (truncation).
 MHB_VS_TIME_RTOL = 0.005
 
+#: The node amplitude is set near the onset of sliding, where 4 harmonics
+#: are least accurate; measured worst 1.5 % (10 N) and 6.8 % (19 N).
+FRICTION_AMPLITUDE_RTOL = 0.10
+
+#: Node motion allowed in a stuck steady state started on the stick band's
+#: edge: rounding of the clip, far below any sliding amplitude (~1e-7 m).
+STUCK_NODE_ATOL = 1e-15
+
+#: Linear growth at resonance over the last vs the first quarter of 400
+#: periods: the envelope ratio is ~(7/8)/(1/8) = 7 for pure linear growth.
+COULOMB_GROWTH_FACTOR = 2.5
+
+#: The bump's resonant peak at 10 N (6.3 um) is ~4x the static stuck
+#: deflection F1/k1 (1.7 um); a Coulomb-like unbounded response is not.
+BOUNDED_PEAK_FACTOR = 10.0
+
 
 @pytest.fixture(scope="module")
 def peaks():
@@ -29,13 +45,28 @@ def test_all_study_points_converge_without_lift_off(peaks):
         assert not p.lift_off.any(), name
 
 
-def test_finite_resonance(peaks):
-    """Criterion 1: the bump passes resonance with a finite amplitude, far below
-    what the locked (undamped, k1) system would reach on the same grid."""
-    df = frequency_response(NOMINAL, M, 100.0, 10.0, PAPER_OMEGA, method="batch")
-    locked = 10.0 / np.abs(NOMINAL.k1 - M * PAPER_OMEGA**2)
-    assert df.amplitude.max() < 0.05 * locked.max()
-    assert np.isfinite(df.amplitude).all()
+#: Refining the frequency grid 10x around sqrt(k1/M) may move a bounded
+#: peak by discretisation only; the locked (undamped) system's grows ~10x.
+REFINED_PEAK_RTOL = 0.01
+
+
+def test_finite_resonance():
+    """Criterion 1: the bump passes resonance with a finite amplitude.
+
+    Near the stuck natural frequency sqrt(k1/M) = 632 rad/s, a 10x finer
+    grid leaves the bump's peak unchanged, while the locked bump (linear,
+    k1, no damping) grows without bound as the grid approaches it.
+    """
+    peaks, locked = [], []
+    for n in (41, 401):
+        w = np.linspace(600.0, 660.0, n)
+        df = frequency_response(NOMINAL, M, 100.0, 10.0, w, method="batch")
+        assert df.converged.all()
+        peaks.append(df.amplitude.max())
+        locked.append(np.max(10.0 / np.abs(NOMINAL.k1 - M * w**2)))
+    assert peaks[1] == pytest.approx(peaks[0], rel=REFINED_PEAK_RTOL)
+    assert locked[1] > 5 * locked[0]
+    assert peaks[1] < 1e-2 * locked[1]
 
 
 def test_static_load_trend(peaks):
@@ -89,9 +120,11 @@ def test_coulomb_grows_where_bump_stays_bounded():
     r = coulomb_time_response(c, m, f1, wn, 400 * 2 * np.pi / wn)
     n = r.x.size
     early, late = np.abs(r.x[: n // 4]).max(), np.abs(r.x[3 * n // 4:]).max()
-    assert late > 2.5 * early                        # keeps growing, about linearly
+    assert late > COULOMB_GROWTH_FACTOR * early      # keeps growing, about linearly
     df = frequency_response(NOMINAL, m, 100.0, f1, PAPER_OMEGA, method="batch")
-    assert df.converged.all() and df.amplitude.max() < 1e-5
+    assert df.converged.all()
+    # Bounded: the peak stays within a few times the static stuck deflection F1/k1.
+    assert df.amplitude.max() < BOUNDED_PEAK_FACTOR * f1 / NOMINAL.k1
 
 
 def _mhb_initial_state(df, omega):
@@ -114,5 +147,8 @@ def test_mhb_matches_time_integration(f0, f1):
     ok = df.converged.to_numpy() & ~df.lift_off.to_numpy()
     assert ok.sum() > 30
     np.testing.assert_allclose(ss.amplitude[ok], df.amplitude.to_numpy()[ok], rtol=MHB_VS_TIME_RTOL)
-    np.testing.assert_allclose(ss.friction_amplitude[ok], df.friction_amplitude.to_numpy()[ok],
-                               rtol=0.1, atol=0.02 * df.friction_amplitude.max())
+    sliding = ok & (df.friction_amplitude.to_numpy() > 0)
+    np.testing.assert_allclose(ss.friction_amplitude[sliding], df.friction_amplitude.to_numpy()[sliding],
+                               rtol=FRICTION_AMPLITUDE_RTOL)
+    # Stuck stays stuck: only rounding where the start sits on the band edge.
+    assert np.all(ss.friction_amplitude[ok & ~sliding] <= STUCK_NODE_ATOL)
