@@ -46,6 +46,17 @@ from .harmonic import HarmonicSettings, solve_amplitude_batch
 __all__ = ["build_table", "cross_check", "METHODS"]
 
 METHODS = ("mhb", "eq10")
+
+#: What a cell means, stored in every table's metadata.
+_DEFINITIONS = {
+    "mhb": ("K + i*omega*C = G1/X1 of the amplitude-controlled harmonic balance (harmonic "
+            "excitation force); amplitude = half peak-to-peak tip displacement; static load = "
+            "mean bump force; lift-off cells hold the lifted-off periodic solution (flagged)"),
+    "eq10": ("K = in-phase first harmonic, C = W/(pi*omega*x^2) (Swanson 2006 Eq. 10, corrected) "
+             "of the loop traced by a harmonic tip displacement; amplitude = half peak-to-peak "
+             "tip displacement; static load = midpoint of the force range; lift-off cells are NaN "
+             "(flagged)"),
+}
 _FIELDS = ("stiffness", "damping", "converged", "lift_off", "stuck", "residual")
 
 
@@ -156,8 +167,7 @@ def build_table(model: BumpModel, frequency_hz, amplitude_m, static_load_n, meth
     st = settings.to_dict() if method == "mhb" else {}
     st["mass_kg"] = mass
     meta = {"package": "foilcoeffs", "package_version": __version__, "created_utc": created,
-            "build_key": key, "definition": "K + i*omega*C = G1/X1; amplitude = half peak-to-peak "
-            "tip displacement; static load = mean bump force"}
+            "build_key": key, "definition": _DEFINITIONS[method]}
     return CoefficientTable(frequency_hz=grid.frequency_hz, amplitude_m=grid.amplitude_m,
                             static_load_n=grid.static_load_n, method=method, model=model,
                             settings=st, metadata=meta, **out)
