@@ -19,10 +19,10 @@ def write_figures(directory) -> list:
     from . import describing, ss_figures
     paths = list(ss_figures.write_figures(directory))
     paths += list(describing.write_figures(directory))
+    from . import ross_bearing
     try:
-        import ross  # noqa: F401
+        ross_bearing._ross()
     except ImportError:
         return paths
-    from . import ross_bearing
     paths += list(ross_bearing.write_figures(directory))
     return paths

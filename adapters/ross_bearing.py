@@ -568,11 +568,36 @@ def _scalar(name, value, unit, low=None, low_open=False):
 
 
 def _ross():
+    """Import ROSS, silencing the REFPROP banner its ``ccp`` dependency prints.
+
+    ROSS pulls in ``ccp``, whose import tries to load the proprietary REFPROP
+    library and prints an "ERROR: Could not load REFPROP" banner from C even
+    though ROSS's rotordynamics do not need it.  The banner is dropped by
+    redirecting the process's stdout/stderr file descriptors during the
+    first import only; a genuine ImportError is still raised.
+    """
+    import sys
+    if "ross" in sys.modules:
+        return sys.modules["ross"]
+    import os
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    devnull = os.open(os.devnull, os.O_WRONLY)
     try:
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
         import ross
     except ImportError as exc:
         raise ImportError("this function needs ROSS: pip install 'ross-rotordynamics==2.3.0' "
                           "'plotly<6'") from exc
+    finally:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, devnull):
+            os.close(fd)
     return ross
 
 

@@ -120,6 +120,10 @@ def run_bench(quick: bool = False) -> list[dict]:
         run_lookup_bench = None
     if run_lookup_bench is not None:
         rows.extend(run_lookup_bench(tab, repeat=rep))
+    if quick:
+        for r in rows:
+            if r.get("target"):
+                r["target"] = "(targets apply to the full run)"
     return rows
 
 

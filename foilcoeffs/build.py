@@ -319,7 +319,7 @@ class _Checkpoint:
                 raise ParameterError(
                     f"checkpoint directory {self.path} belongs to a different build "
                     f"(key {info.get('build_key', '?')[:12]}..., this build {key[:12]}...); "
-                    "use another directory or delete it")
+                    "use another directory, delete it, or pass --no-checkpoint")
             self.created = info["created_utc"]
         else:
             self.created = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")

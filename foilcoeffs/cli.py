@@ -47,6 +47,12 @@ def cmd_build(args) -> int:
     f = parse_axis("frequency_hz", args.frequency_hz) if args.frequency_hz else g.frequency_hz
     a = parse_axis("amplitude_m", args.amplitude_m) if args.amplitude_m else g.amplitude_m
     s = parse_axis("static_load_n", args.static_load_n) if args.static_load_n else g.static_load_n
+    formats = [f.strip() for f in args.formats.split(",") if f.strip()]
+    bad = [f for f in formats if f not in ("csv", "json")]
+    if bad or not formats:
+        print(f"error: --formats takes a comma list of csv, json; got {args.formats!r}",
+              file=sys.stderr)
+        return 2
     methods = ["mhb", "eq10"] if args.method == "both" else [args.method]
     os.makedirs(args.out, exist_ok=True)
     executor = None
@@ -57,23 +63,32 @@ def cmd_build(args) -> int:
             print("error: --scheduler needs the dask extra: pip install 'foilcoeffs[dask]'",
                   file=sys.stderr)
             return 2
-        executor = Client(args.scheduler)
+        try:
+            executor = Client(args.scheduler, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            print(f"error: cannot reach the Dask scheduler at {args.scheduler!r}: {exc}",
+                  file=sys.stderr)
+            return 2
     tables = {}
     try:
         for method in methods:
-            ck = None if args.no_checkpoint else os.path.join(args.out, f".checkpoint-{args.preset}-{method}")
+            ck = None if args.no_checkpoint else os.path.join(args.out, f".checkpoint-{_stem(args, method)}")
+            resumed = len([f for f in os.listdir(ck) if f.startswith("chunk_")]) \
+                if ck and os.path.isdir(ck) else 0
+            if resumed:
+                print(f"{method}: resuming, {resumed} finished chunks found in {ck}")
             t0 = time.perf_counter()
             table = build_table(model, f, a, s, method=method,
                                 mass=args.mass if method == "mhb" else 0.0,
                                 harmonics=args.harmonics, samples=args.samples, jobs=args.jobs,
                                 executor=executor, progress=not args.quiet, checkpoint=ck)
             dt = time.perf_counter() - t0
-            stem = os.path.join(args.out, f"{args.preset}_{method}")
-            for fmt in args.formats.split(","):
-                getattr(table, f"to_{fmt.strip()}")(f"{stem}.{fmt.strip()}")
+            stem = os.path.join(args.out, _stem(args, method))
+            for fmt in formats:
+                getattr(table, f"to_{fmt}")(f"{stem}.{fmt}")
             tables[method] = table
             bad = int((~table.converged).sum())
-            print(f"{method}: {table.stiffness.size} cells in {dt:.2f} s -> {stem}.{{{args.formats}}}; "
+            print(f"{method}: {table.stiffness.size} cells in {dt:.2f} s -> {stem}.{{{','.join(formats)}}}; "
                   f"stuck {int(table.stuck.sum())}, lift-off {int(table.lift_off.sum())}, "
                   f"not converged {bad}")
             if ck and os.path.isdir(ck) and not args.keep_checkpoint:
@@ -86,6 +101,15 @@ def cmd_build(args) -> int:
         print("cross-check MHB vs Eq. 10 (massless, friction active, no lift-off): "
               + json.dumps(cc))
     return 0
+
+
+def _stem(args, method) -> str:
+    """File stem naming what was built: preset (or "custom"), method, mass."""
+    custom = any(v is not None for v in (args.k1, args.k2, args.gamma_mu))
+    stem = f"{args.preset}{'-custom' if custom else ''}_{method}"
+    if method == "mhb" and args.mass:
+        stem += f"_mass{args.mass:g}kg"
+    return stem
 
 
 def _remove_tree(path):
@@ -121,6 +145,9 @@ def cmd_plot(args) -> int:
 
 def cmd_bench(args) -> int:
     from .bench import format_rows, run_bench
+    if args.json:
+        with open(args.json, "w"):       # fail now, not after the benchmark, if not writable
+            pass
     rows = run_bench(quick=args.quick)
     print(format_rows(rows))
     if args.json:
@@ -132,15 +159,25 @@ def cmd_bench(args) -> int:
 def cmd_point(args) -> int:
     from .closedform import energy_coefficients
     from .harmonic import solve_amplitude_batch
+    from . import _validate as _v
+    from .errors import LiftOffError
     model = _model(args)
-    w = 2 * np.pi * args.frequency_hz
-    k, c = energy_coefficients(model, args.static_load_n, args.amplitude_m, w, on_lift_off="nan")
-    sol = solve_amplitude_batch(model, args.mass, args.static_load_n, args.amplitude_m, w)
+    f = _v.scalar("--frequency-hz", args.frequency_hz, low=0.0, low_open=True, unit="Hz")
+    a = _v.scalar("--amplitude-m", args.amplitude_m, low=0.0, low_open=True, unit="m")
+    f0 = _v.scalar("--static-load-n", args.static_load_n, low=0.0, low_open=True, unit="N")
+    w = 2 * np.pi * f
+    try:
+        k, c = energy_coefficients(model, f0, a, w)
+        print(f"Eq. 10 path: K = {float(k):.6g} N/m, C = {float(c):.6g} N*s/m")
+    except LiftOffError as exc:
+        print(f"Eq. 10 path: no coefficients, {exc}")
+    sol = solve_amplitude_batch(model, args.mass, f0, a, w)
     km, cm = sol.equivalent_coefficients()
-    print(f"Eq. 10 path: K = {float(k):.6g} N/m, C = {float(c):.6g} N*s/m")
-    print(f"MHB path:    K = {float(km[0]):.6g} N/m, C = {float(cm[0]):.6g} N*s/m "
-          f"(converged={bool(sol.converged[0])}, lift_off={bool(sol.lift_off[0])}, "
-          f"stuck={bool(sol.stuck[0])}, residual={float(sol.residual[0]):.2g})")
+    state = ("INVALID: the tip lifts off" if sol.lift_off[0] else
+             "INVALID: not converged" if not sol.converged[0] else
+             "stuck (K = k1, C = 0 exactly)" if sol.stuck[0] else "friction active")
+    print(f"MHB path:    K = {float(km[0]):.6g} N/m, C = {float(cm[0]):.6g} N*s/m; {state} "
+          f"(residual {float(sol.residual[0]):.2g})")
     return 0
 
 
@@ -164,6 +201,10 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--jobs", type=int, default=1, help="worker processes on this machine")
     b.add_argument("--scheduler", help="address of a running dask.distributed scheduler")
     b.add_argument("--formats", default="csv,json", help="comma list of csv, json")
+    b.epilog = ("Output files are OUT/<preset>_<method>.{csv,json} (\"-custom\" after the preset "
+                "when --k1/--k2/--gamma-mu override it, \"_mass<M>kg\" for an MHB build with a "
+                "mass). Negative-looking values need '=': --frequency-hz=-1:... (and are "
+                "rejected).")
     b.add_argument("--no-checkpoint", action="store_true", help="do not keep finished chunks")
     b.add_argument("--keep-checkpoint", action="store_true",
                    help="keep the checkpoint directory after a successful build")
@@ -195,6 +236,9 @@ def main(argv=None) -> int:
     try:
         return args.func(args)
     except FoilcoeffsError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -49,7 +49,7 @@ def _check_axis(name: str, values) -> np.ndarray:
         i = bad[0] + 1
         raise ParameterError(
             f"axis {name} must be strictly increasing; value {float(a[i])!r} at index {i} "
-            f"follows {a[i - 1]!r}")
+            f"follows {float(a[i - 1])!r}")
     a.setflags(write=False)
     return a
 
@@ -115,23 +115,35 @@ def parse_axis(name: str, text: str) -> np.ndarray:
         Validated axis values (unit of the axis).
     """
     t = text.strip()
-    try:
-        if ":" in t:
-            parts = t.split(":")
-            linear = parts[0].lower() == "lin"
-            if linear:
-                parts = parts[1:]
-            if len(parts) != 3:
-                raise ValueError
-            start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
-            if n < 1:
-                raise ValueError
-            values = np.linspace(start, stop, n) if linear else (
-                np.geomspace(start, stop, n) if start > 0 and stop > 0 else [start, stop])
-        else:
+    usage = (f"cannot parse axis {name} from {text!r}; expected START:STOP:N (geometric), "
+             "lin:START:STOP:N, or a comma-separated list")
+    if ":" not in t:
+        try:
             values = [float(v) for v in t.split(",")]
+        except ValueError:
+            raise ParameterError(usage) from None
+        return _check_axis(name, values)
+    parts = t.split(":")
+    linear = parts[0].lower() == "lin"
+    if linear:
+        parts = parts[1:]
+    try:
+        if len(parts) != 3:
+            raise ValueError
+        start, stop, n = float(parts[0]), float(parts[1]), int(parts[2])
     except ValueError:
-        raise ParameterError(
-            f"cannot parse axis {name} from {text!r}; expected START:STOP:N (geometric), "
-            "lin:START:STOP:N, or a comma-separated list") from None
+        raise ParameterError(usage) from None
+    if n < 1:
+        raise ParameterError(f"axis {name}: {text!r} asks for N = {n} values; N must be >= 1")
+    if not (np.isfinite(start) and np.isfinite(stop)):
+        raise ParameterError(f"axis {name}: {text!r} has a non-finite end; axes must be finite")
+    if n == 1 and start != stop:
+        raise ParameterError(f"axis {name}: {text!r} asks for 1 value between two different ends; "
+                             "use N >= 2, or START:START:1")
+    if stop < start:
+        raise ParameterError(f"axis {name}: {text!r} has STOP < START; axes must increase")
+    if not linear and start <= 0.0:
+        raise ParameterError(f"axis {name}: {text!r} is geometric but START = {start!r} is not "
+                             "positive; axes must be positive")
+    values = np.linspace(start, stop, n) if linear else np.geomspace(start, stop, n)
     return _check_axis(name, values)

@@ -188,7 +188,8 @@ class BatchSolution:
         """``K + i omega C = G1 / X1``: first-harmonic bump stiffness and damping.
 
         NaN where the displacement has no fundamental (``X1 = 0``, e.g. no
-        dynamic load), since the ratio is then undefined.
+        dynamic load), since the ratio is then undefined.  Where the node
+        never slides, ``C`` is exactly 0 and ``K`` is ``k1`` to rounding.
 
         Returns
         -------
@@ -201,7 +202,8 @@ class BatchSolution:
         x1 = self.coefficients[:, 1] - 1j * self.coefficients[:, 2]
         with np.errstate(invalid="ignore", divide="ignore"):
             z = np.where(x1 != 0, g1 / np.where(x1 != 0, x1, 1.0), np.nan)
-        return z.real, z.imag / self.omega
+        # A node that never slides leaves a linear spring: no dissipation at all.
+        return z.real, np.where(self.stuck, 0.0, z.imag / self.omega)
 
     def to_dataframe(self) -> pd.DataFrame:
         """One row per point: ``omega, amplitude, friction_amplitude, phase_deg,

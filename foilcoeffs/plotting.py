@@ -105,8 +105,9 @@ def plot_study(name, path):
     df = run_study(name)
     study = STUDIES[name]
     fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
+    unit = {"static_load": " N", "dynamic_load": " N"}.get(name, "")
     for v, g in df.groupby("value"):
-        lab = f"{name} = {v:g}"
+        lab = f"{name.replace('_', ' ')} = {v:g}{unit}"
         ax[0].plot(g.omega, g.amplitude * 1e6, label=lab)
         ax[1].plot(g.omega, g.friction_amplitude * 1e6, label=lab)
         ax[2].plot(g.omega, g.phase_deg, label=lab)
@@ -136,12 +137,14 @@ def plot_fig12(path, model: BumpModel | None = None):
     kz, cz = fs.equivalent_coefficients()
     fig, ax = plt.subplots(1, 2, figsize=(11, 4))
     ax[0].semilogx(amp[ok] * 1e6, k_m[ok] / 1e6, "k", label="MHB, amplitude-controlled, massless")
-    ax[0].semilogx(amp * 1e6, k_e / 1e6, "--", color="tab:blue", label="closed form (harmonic x1)")
+    ax[0].semilogx(amp * 1e6, k_e / 1e6, "--", color="tab:blue",
+                   label="closed form (energy_coefficients, harmonic x1)")
     ax[0].semilogx(fs.amplitude[fs.converged] * 1e6, kz[fs.converged] / 1e6, ".", color="tab:red",
                    ms=4, label="MHB, 15 kg force sweep at 50 rad/s")
-    ax[0].set(xlabel="amplitude (um)", ylabel="K_eq (MN/m)", title="Equivalent stiffness")
+    ax[0].set(xlabel="amplitude (um)", ylabel="K_eq (MN/m)",
+              title=f"Equivalent stiffness, F0 = {f0:g} N, omega = {w:g} rad/s")
     ax[1].semilogx(amp[ok] * 1e6, c_m[ok], "k", label="MHB, amplitude-controlled, massless")
-    ax[1].semilogx(amp * 1e6, c_e, "--", color="tab:blue", label="Eq. 10 corrected")
+    ax[1].semilogx(amp * 1e6, c_e, "--", color="tab:blue", label="Eq. 10 corrected (harmonic x1)")
     ax[1].semilogx(amp * 1e6, c_p, ":", color="tab:green", label="Eq. 10 as printed")
     ax[1].semilogx(fs.amplitude[fs.converged] * 1e6, cz[fs.converged], ".", color="tab:red", ms=4,
                    label="MHB, 15 kg force sweep")
@@ -172,7 +175,8 @@ def plot_coefficient_maps(path, table=None, frequency_hz: float | None = None):
     for a, v, title in ((ax[0], k, "K_eq (MN/m)"), (ax[1], cw, "C_eq * omega (MN/m)")):
         pc = a.pcolormesh(A, F, v, shading="nearest", cmap="viridis")
         fig.colorbar(pc, ax=a, label=title)
-        a.plot(stick_amplitude(table.model, F) * 1e6, F, "w--", lw=1, label="stick limit")
+        a.plot(stick_amplitude(table.model, F) * 1e6, F, "--", color="tab:orange", lw=1.2,
+               label="stick limit")
         a.plot(liftoff_amplitude(table.model, F) * 1e6, F, "r-", lw=1, label="lift-off")
         a.set(xscale="log", yscale="log", xlabel="amplitude (um)", ylabel="static load (N)",
               xlim=(A[0], A[-1]), ylim=(F[0], F[-1]),

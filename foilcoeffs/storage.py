@@ -239,7 +239,10 @@ def _read_csv(raw: bytes, where: str) -> CoefficientTable:
 
     m = re.match(rb"# foilcoeffs-table-csv (\d+)\n", raw)
     if not m:
-        raise TableFormatError(f"{where}: first line must be '# foilcoeffs-table-csv <version>'")
+        crlf = b"\r\n" in raw[:200]
+        raise TableFormatError(f"{where}: first line must be '# foilcoeffs-table-csv <version>'"
+                               + (" ending in LF; this file has CRLF line endings (converted by an "
+                                  "editor or a Windows checkout?)" if crlf else ""))
     _check_version(int(m.group(1)), where)
     m = _CSV_PREAMBLE.match(raw)
     if not m:
@@ -292,8 +295,10 @@ def _read_json(raw: bytes, where: str) -> CoefficientTable:
 
     tail = _JSON_TAIL.search(raw)
     if not tail:
+        crlf = b"\r\n" in raw[-200:]
         raise TableFormatError(f"{where}: a JSON table must end with '\"sha256\": \"<64 hex "
-                               f"digits>\"}}' and a newline (truncated file?)")
+                               f"digits>\"}}' and a newline "
+                               + ("(this file has CRLF line endings)" if crlf else "(truncated file?)"))
     try:
         _verify(raw, tail.span(1), tail.group(1), where)
     except TableFormatError:

@@ -207,6 +207,7 @@ def test_shipped_table_slice_rebuilds(method):
 RESUME_ARGS = ["build", "--method", "mhb", "--mass", "0.3", "--frequency-hz", "20:400:12",
                "--amplitude-m", "1e-6:1e-4:8", "--static-load-n", "20:400:10", "--formats", "json",
                "--keep-checkpoint", "--quiet"]
+RESUME_FILE = "swanson2006_mhb_mass0.3kg.json"
 
 
 def _run(out, env, **kw):
@@ -222,7 +223,7 @@ def test_resume_after_sigkill_is_byte_identical(tmp_path):
     assert p.wait(timeout=300) == 0, p.stderr.read().decode()
 
     out = tmp_path / "killed"
-    ck = out / ".checkpoint-swanson2006-mhb"
+    ck = out / ".checkpoint-swanson2006_mhb_mass0.3kg"
     p = _run(out, env)
     deadline = time.time() + 120
     while time.time() < deadline and len(list(ck.glob("chunk_*.npz"))) < 3:
@@ -231,20 +232,20 @@ def test_resume_after_sigkill_is_byte_identical(tmp_path):
     p.wait(timeout=30)
     done = {f.name: f.stat().st_mtime_ns for f in ck.glob("chunk_*.npz")}
     assert 3 <= len(done) < 10, "kill did not land mid-build"
-    assert not (out / "swanson2006_mhb.json").exists()
+    assert not (out / RESUME_FILE).exists()
     p = _run(out, env)
     assert p.wait(timeout=300) == 0, p.stderr.read().decode()
     # Finished chunks were reused, not recomputed or rewritten.
     for name, mtime in done.items():
         assert (ck / name).stat().st_mtime_ns == mtime
-    assert (out / "swanson2006_mhb.json").read_bytes() == (ref / "swanson2006_mhb.json").read_bytes()
+    assert (out / RESUME_FILE).read_bytes() == (ref / RESUME_FILE).read_bytes()
 
 
 @pytest.mark.slow
 def test_sigint_keeps_chunks_and_says_so(tmp_path):
     env = dict(os.environ, SOURCE_DATE_EPOCH="1700000000")
     out = tmp_path / "int"
-    ck = out / ".checkpoint-swanson2006-mhb"
+    ck = out / ".checkpoint-swanson2006_mhb_mass0.3kg"
     p = _run(out, env)
     deadline = time.time() + 120
     while time.time() < deadline and len(list(ck.glob("chunk_*.npz"))) < 2:

@@ -221,7 +221,8 @@ def test_default_grid_round_trip(tmp_path):
 
 def test_files_are_readable_without_foilcoeffs(tmp_path):
     # CSV through pandas.
-    df = pd.read_csv(write(RICH, "csv", tmp_path), comment="#", float_precision="round_trip")
+    kw = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+    df = pd.read_csv(write(RICH, "csv", tmp_path), comment="#", **kw)
     ref = RICH.to_dataframe()
     assert list(df.columns) == list(COLUMNS)
     for col in COLUMNS:
