@@ -228,7 +228,7 @@ _RETRY_ITERATIONS = 12
 # -- batched damped Newton ----------------------------------------------------------
 
 def _newton(fun: Callable, y0: np.ndarray, scale: np.ndarray, settings: HarmonicSettings):
-    """Damped Newton on independent systems ``fun(y, idx) -> (r, J)``, batched.
+    """Damped Newton on independent systems ``fun(y, idx, jac) -> (r, J or None)``, batched.
 
     A backtracking line search on the residual norm (halving up to 8 times)
     makes the full step safe across changes of the stick/slip pattern.
@@ -238,9 +238,15 @@ def _newton(fun: Callable, y0: np.ndarray, scale: np.ndarray, settings: Harmonic
     B = y.shape[0]
     its = np.zeros(B, dtype=int)
     idx = np.arange(B)
-    r, J = fun(y, idx)
+    # Residual first: points that start converged (e.g. an exact stuck
+    # guess) never need their Jacobian.
+    r, _ = fun(y, idx, False)
     res = np.abs(r).max(axis=1) / scale
     active = ~(res <= settings.tolerance)          # NaN counts as not converged
+    J = np.empty((B, r.shape[1], y.shape[1]))
+    a = np.nonzero(active)[0]
+    if a.size:
+        r[a], J[a] = fun(y[a], a, True)
     for _ in range(settings.max_iterations):
         a = np.nonzero(active)[0]
         if a.size == 0:
@@ -255,7 +261,7 @@ def _newton(fun: Callable, y0: np.ndarray, scale: np.ndarray, settings: Harmonic
         res_new = np.empty(a.size)
         for _ls in range(9):
             cand = y[a[todo]] + alpha[todo, None] * step[todo]
-            rc, Jc = fun(cand, a[todo])
+            rc, Jc = fun(cand, a[todo], True)
             resc = np.abs(rc).max(axis=1) / scale[a[todo]]
             ok = (resc < res[a[todo]]) | ~np.isfinite(res[a[todo]]) | (_ls == 8)
             sel = todo[ok]
@@ -362,11 +368,13 @@ def solve_batch(model: BumpModel, mass, static_load, dynamic_load, omega, *,
     z0 = describing_function_guess(model, m, f0, f1, w, n) if initial is None else \
         _initial(initial, (f0.size, 2 * n + 1), "[X0, Xc1, Xs1, ...] (m)")
 
-    def fun(z, idx):
-        out = aft(model, z, settings, jacobian=settings.jacobian == "analytic")
+    def fun(z, idx, jac=True):
+        out = aft(model, z, settings, jacobian=jac and settings.jacobian == "analytic")
         r = D[idx] * z + out.G
         r[:, 0] -= f0[idx]
         r[:, 1] -= f1[idx]
+        if not jac:
+            return r, None
         J = out.J if out.J is not None else _fd_jacobian(model, z, settings, out.G)
         J = J + D[idx][:, None, :] * np.eye(2 * n + 1)
         return r, J
@@ -386,7 +394,8 @@ def solve_batch(model: BumpModel, mass, static_load, dynamic_load, omega, *,
         bad = np.nonzero(~(res <= settings.tolerance))[0]
         if bad.size == 0:
             break
-        zb, rb, ib = _newton(lambda y, i: fun(y, bad[i]), retry(bad), scale[bad], retry_settings)
+        zb, rb, ib = _newton(lambda y, i, jac: fun(y, bad[i], jac), retry(bad), scale[bad],
+                             retry_settings)
         better = _improves(rb, res[bad])
         z[bad[better]], res[bad[better]] = zb[better], rb[better]
         its[bad] += ib
@@ -507,11 +516,10 @@ def solve_amplitude_batch(model: BumpModel, mass, static_load, amplitude, omega,
         y0 = _initial(initial, (f0.size, size + 1), "[X0, Xc1, Xc2, Xs2, ..., F1c, F1s] (m, N)")
     scale = f0 + model.k1 * a
 
-    def fun(y, idx):
+    def fun(y, idx, jac=True):
         z = np.zeros((y.shape[0], size))
         z[:, keep] = y[:, :-2]
-        out = aft(model, z, settings, jacobian=settings.jacobian == "analytic")
-        J = out.J if out.J is not None else _fd_jacobian(model, z, settings, out.G)
+        out = aft(model, z, settings, jacobian=jac and settings.jacobian == "analytic")
         r = np.empty((y.shape[0], size + 1))
         r[:, :size] = D[idx] * z + out.G
         r[:, 0] -= f0[idx]
@@ -520,6 +528,9 @@ def solve_amplitude_batch(model: BumpModel, mass, static_load, amplitude, omega,
         hi, rhi = _peak(b, z, out.x1)
         lo, rlo = _peak(b, -z, -out.x1)
         r[:, size] = (0.5 * (hi + lo) - a[idx]) * model.k1
+        if not jac:
+            return r, None
+        J = out.J if out.J is not None else _fd_jacobian(model, z, settings, out.G)
         Jf = np.zeros((y.shape[0], size + 1, size + 1))
         Jz = J + D[idx][:, None, :] * np.eye(size)
         Jf[:, :size, :-2] = Jz[:, :, keep]
