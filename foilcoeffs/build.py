@@ -208,8 +208,7 @@ def _solve_chunk(model: BumpModel, grid: TableGrid, method, mass, settings, chun
             sol = solve_amplitude_batch(model, mass, F.ravel(), A.ravel(), w, settings=settings,
                                         initial=y)
             if y is not None and not sol.converged.all():
-                retry = solve_amplitude_batch(model, mass, F.ravel(), A.ravel(), w, settings=settings)
-                sol = _better(sol, retry)
+                sol = _recover(model, mass, F.ravel(), A.ravel(), omega[i - 1], w, settings, sol, y)
             k, c = sol.equivalent_coefficients()
             res["stiffness"][i] = k.reshape(A.shape)
             res["damping"][i] = c.reshape(A.shape)
@@ -227,14 +226,43 @@ def _unknowns(sol):
     return np.concatenate([z[:, :2], z[:, 3:], sol.excitation], axis=1)
 
 
-def _better(a, b):
-    """Point-wise pick of the solution with the smaller residual."""
+#: Frequency sub-steps tried, as fractions of the step from the previous
+#: frequency, for cells whose continuation step failed.
+_SUBSTEPS = (0.25, 0.5, 0.75, 1.0)
+
+
+def _recover(model, mass, F, A, w_prev, w, settings, sol, y_prev):
+    """Retry the failed cells of one frequency step: sub-steps in frequency
+    from the previous solution, then a fresh closed-form start; keep the best.
+    Cells beyond the closed-form lift-off amplitude keep their (flagged) result."""
+    # Cells past the closed-form lift-off amplitude are invalid whatever
+    # happens; sub-stepping is spent only on the others.
+    bad = np.nonzero(~sol.converged & (A < F / model.loading_stiffness))[0]
+    if bad.size == 0:
+        return sol
+    yb = y_prev[bad]
+    for t in _SUBSTEPS:
+        sub = solve_amplitude_batch(model, mass, F[bad], A[bad], w_prev + t * (w - w_prev),
+                                    settings=settings, initial=yb)
+        yb = np.where(sub.converged[:, None], _unknowns(sub), yb)
+    sol = _better(sol, sub, bad)
+    bad = np.nonzero(~sol.converged & (A < F / model.loading_stiffness))[0]
+    if bad.size:
+        sol = _better(sol, solve_amplitude_batch(model, mass, F[bad], A[bad], w, settings=settings),
+                      bad)
+    return sol
+
+
+def _better(a, b, idx):
+    """``a`` with the points ``idx`` replaced by ``b``'s where ``b`` has the smaller residual."""
     from .harmonic import BatchSolution
-    pick = (b.residual < a.residual) | (np.isfinite(b.residual) & ~np.isfinite(a.residual))
+    ra = a.residual[idx]
+    pick = (b.residual < ra) | (np.isfinite(b.residual) & ~np.isfinite(ra))
     kw = {}
     for f in BatchSolution.__dataclass_fields__:
-        va, vb = getattr(a, f), getattr(b, f)
-        kw[f] = np.where(pick[:, None] if va.ndim == 2 else pick, vb, va)
+        va = getattr(a, f).copy()
+        va[idx[pick]] = getattr(b, f)[pick]
+        kw[f] = va
     return BatchSolution(**kw)
 
 
