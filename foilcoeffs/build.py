@@ -28,7 +28,6 @@ import hashlib
 import json
 import os
 import sys
-import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 from datetime import datetime, timezone
@@ -42,6 +41,7 @@ from .errors import ParameterError
 from .forcelaw import BumpModel
 from .grid import TableGrid
 from .harmonic import HarmonicSettings, solve_amplitude_batch
+from .storage import atomic_write
 
 __all__ = ["build_table", "cross_check", "METHODS"]
 
@@ -316,23 +316,6 @@ def _creation_time(store):
     return datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
-def atomic_write_bytes(path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file and a rename."""
-    path = os.fspath(path)
-    d = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=d, prefix=".tmp-", suffix=os.path.basename(path))
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 class _Checkpoint:
     """Directory of finished chunks keyed by the hash of the build arguments."""
 
@@ -351,7 +334,7 @@ class _Checkpoint:
             self.created = info["created_utc"]
         else:
             self.created = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
-            atomic_write_bytes(manifest, json.dumps({"build_key": key, "created_utc": self.created},
+            atomic_write(manifest, json.dumps({"build_key": key, "created_utc": self.created},
                                                     indent=1).encode())
 
     def _file(self, i):
@@ -368,7 +351,7 @@ class _Checkpoint:
         import io
         buf = io.BytesIO()
         np.savez(buf, **{k: res[k] for k in _FIELDS})
-        atomic_write_bytes(self._file(i), buf.getvalue())
+        atomic_write(self._file(i), buf.getvalue())
 
 
 class _Progress:

@@ -64,12 +64,12 @@ def to_dataframe(table):
 
 def write_csv(table, path) -> str:
     """Write ``table`` as checksummed CSV, atomically; return the path written."""
-    return _atomic_write(path, _sign(_csv_bytes(table)))
+    return atomic_write(path, _sign(_csv_bytes(table)))
 
 
 def write_json(table, path) -> str:
     """Write ``table`` as checksummed JSON, atomically; return the path written."""
-    return _atomic_write(path, _sign(_json_bytes(table)))
+    return atomic_write(path, _sign(_json_bytes(table)))
 
 
 def _header(table) -> dict:
@@ -131,7 +131,21 @@ def _sign(raw: bytes) -> bytes:
     return raw[:a] + _digest(raw, (a, b)).encode("ascii") + raw[b:]
 
 
-def _atomic_write(path, data: bytes) -> str:
+def atomic_write(path, data: bytes) -> str:
+    """Write ``data`` to ``path`` through a temporary file, fsync and rename.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Destination; a reader sees the old file or the new one, never a part.
+    data : bytes
+        Content.
+
+    Returns
+    -------
+    str
+        The path written.
+    """
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))
     try:
