@@ -9,7 +9,10 @@
 * ``ss_limitcycle_growth.png``: equivalent-linear growth rate against whirl
   radius for several cross-coupled stiffnesses, zero crossings marked;
 * ``ss_limitcycle_orbit.png``: whirl radius of the nonlinear time
-  simulation against time, with the predicted limit-cycle radius.
+  simulation against time, with the predicted limit-cycle radius;
+* ``ss_rotor_unbalance.png``: unbalance response of a rigid 15 kg rotor on
+  two rings of nominal bumps, by self-consistent equivalent linearisation
+  (no ROSS needed), for several unbalances.
 """
 
 from __future__ import annotations
@@ -20,10 +23,10 @@ import numpy as np
 
 from foilcoeffs import BumpModel, stick_amplitude
 
-from . import limitcycle, resonance
+from . import limitcycle, resonance, rotor
 
 __all__ = ["write_figures", "plot_swanson_resonance", "plot_growth", "plot_orbit",
-           "plot_limitcycle_validation"]
+           "plot_limitcycle_validation", "plot_rotor_unbalance"]
 
 
 def _pyplot():
@@ -171,8 +174,51 @@ def plot_limitcycle_validation(directory, *, model: BumpModel | None = None,
             plot_orbit(runs, out / "ss_limitcycle_orbit.png")]
 
 
+def plot_rotor_unbalance(path, *, model: BumpModel | None = None, disk_mass_kg: float = 15.0,
+                         static_load_n: float = 100.0, unbalances_kg_m=(2e-5, 5e-5, 1e-4), omega=None):
+    """PNG of a rigid rotor's self-consistent unbalance response on bump rings.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output PNG.
+    model : BumpModel, optional
+        Bump parameters (default :meth:`BumpModel.swanson2006`).
+    disk_mass_kg : float
+        Rotor mass (kg).
+    static_load_n : float
+        Preload of every bump (N).
+    unbalances_kg_m : sequence of float
+        Unbalances ``m e`` (kg*m).
+    omega : array_like, optional
+        Rotor speeds (rad/s); default 100-2500 rad/s.
+    """
+    plt = _pyplot()
+    model = model or BumpModel.swanson2006()
+    jr = rotor.jeffcott_rotor(disk_mass_kg)
+    rings = [rotor.BumpRing(jr.support_dofs[b], model, static_load_n, 4, name=b) for b in ("A", "B")]
+    rot = jr.supported(rings)
+    w = np.linspace(100.0, 2500.0, 241) if omega is None else np.asarray(omega, dtype=float)
+    grid = resonance.amplitude_grid(model, static_load_n)
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for me in unbalances_kg_m:
+        r = resonance.self_consistent_response(
+            rot, lambda wi, me=me: resonance.unbalance_force(rot, ("x", "y"), me, wi), w, grid)
+        ax.plot(r.sweep.omega, r.sweep.amplitude_max * 1e6, label=f"unbalance {me * 1e6:g} g mm")
+    ax.axhline(float(stick_amplitude(model, static_load_n)) * 1e6, color="0.5", ls=":", lw=1,
+               label="bump stick amplitude")
+    ax.set(xlabel="rotor speed (rad/s) = synchronous excitation", ylabel="journal orbit radius (um)",
+           title=f"Rigid {disk_mass_kg:g} kg rotor on two 4-bump rings ({static_load_n:g} N preload)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return pathlib.Path(path)
+
+
 def write_figures(directory, *, model: BumpModel | None = None) -> list:
-    """Write ``ss_resonance_1dof.png``, ``ss_limitcycle_growth.png``, ``ss_limitcycle_orbit.png``.
+    """Write ``ss_resonance_1dof.png``, ``ss_limitcycle_growth.png``, ``ss_limitcycle_orbit.png``
+    and ``ss_rotor_unbalance.png``.
 
     Parameters
     ----------
@@ -190,4 +236,5 @@ def write_figures(directory, *, model: BumpModel | None = None) -> list:
     out.mkdir(parents=True, exist_ok=True)
     model = model or BumpModel.swanson2006()
     return [pathlib.Path(plot_swanson_resonance(out / "ss_resonance_1dof.png", model=model)),
-            *plot_limitcycle_validation(out, model=model)]
+            *plot_limitcycle_validation(out, model=model),
+            plot_rotor_unbalance(out / "ss_rotor_unbalance.png", model=model)]

@@ -137,6 +137,6 @@ def test_write_figures_makes_pngs(tmp_path):
     from foilcoeffs.adapters import statespace
     paths = statespace.write_figures(tmp_path)
     assert [p.name for p in paths] == ["ss_resonance_1dof.png", "ss_limitcycle_growth.png",
-                                       "ss_limitcycle_orbit.png"]
+                                       "ss_limitcycle_orbit.png", "ss_rotor_unbalance.png"]
     for p in paths:
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
