@@ -50,8 +50,11 @@ from pathlib import Path
 
 import numpy as np
 
-import foilcoeffs as fc
 from foilcoeffs.errors import OutOfRangeError, ParameterError
+
+from ._ross_checks import _array, _matrix, _ross, _speeds
+from .ross_providers import (closed_form_provider, constant_provider, isotropic_table_provider,
+                             table_provider)
 
 __all__ = [
     "COEFFICIENT_NAMES",
@@ -116,148 +119,6 @@ def frequency_hz_to_speed(frequency_hz):
         Rotor speed (rad/s).
     """
     return 2.0 * np.pi * _array("frequency_hz", frequency_hz, "Hz", low=0.0)
-
-
-# -- providers -----------------------------------------------------------------
-
-def closed_form_provider(model, static_load_n, amplitude_m):
-    """Isotropic support from the closed-form bump coefficients.
-
-    Each axis is backed by one equivalent bump at the same operating point:
-    ``K = diag(K_b, K_b)``, ``C = diag(C_b, C_b)`` with
-    ``(K_b, C_b) = foilcoeffs.energy_coefficients(model, static_load_n,
-    amplitude_m, 2 pi f)``.  A modelling shortcut for tests and examples;
-    a bearing with many bumps at different loads is what
-    :func:`table_provider` is for.
-
-    Parameters
-    ----------
-    model : foilcoeffs.BumpModel
-        Bump parameters.
-    static_load_n : float
-        Static load of the equivalent bump (N), > 0.
-    amplitude_m : float
-        Vibration amplitude (m), ``0 <= amplitude_m <`` lift-off amplitude.
-
-    Returns
-    -------
-    callable
-        ``provider(frequency_hz) -> (K (N/m), C (N*s/m))``, 2x2 arrays.
-
-    Raises
-    ------
-    LiftOffError
-        If the amplitude lifts the tip off at this static load.
-    """
-    if not isinstance(model, fc.BumpModel):
-        raise ParameterError(f"model must be a foilcoeffs.BumpModel, got {type(model).__name__}")
-    f0 = _scalar("static_load_n", static_load_n, "N", low=0.0, low_open=True)
-    amp = _scalar("amplitude_m", amplitude_m, "m", low=0.0)
-    fc.energy_coefficients(model, f0, amp, 1.0)          # raises LiftOffError early
-
-    def provider(frequency_hz):
-        w = 2.0 * np.pi * _scalar("frequency_hz", frequency_hz, "Hz", low=0.0, low_open=True)
-        k, c = (float(v) for v in fc.energy_coefficients(model, f0, amp, w))
-        return np.diag([k, k]), np.diag([c, c])
-
-    return provider
-
-
-def constant_provider(K, C):
-    """Frequency-independent support matrices.
-
-    Parameters
-    ----------
-    K : array_like, shape (2, 2)
-        Stiffness matrix (N/m) in (x, y).
-    C : array_like, shape (2, 2)
-        Damping matrix (N*s/m) in (x, y).
-
-    Returns
-    -------
-    callable
-        ``provider(frequency_hz) -> (K, C)``.
-    """
-    k = _matrix("K", K, "N/m")
-    c = _matrix("C", C, "N*s/m")
-    return lambda frequency_hz: (k.copy(), c.copy())
-
-
-def table_provider(table, angle_rad, static_load_n, amplitude_m):
-    """Support matrices of a CoefficientTable through ``foilcoeffs.bearing.support_matrices``.
-
-    Parameters
-    ----------
-    table : foilcoeffs.table.CoefficientTable
-        Coefficient table with a ``frequency_hz`` axis (Hz).
-    angle_rad : array_like, shape (N,)
-        Angles of the bump stations (rad); station ``i`` acts along
-        ``(cos, sin)`` of its angle in ROSS's (x, y), i.e. measured from the
-        horizontal x axis towards the vertical y axis.
-    static_load_n : float or array_like, shape (N,)
-        Static (mean) bump force at each station (N); a scalar applies to all.
-    amplitude_m : float or array_like, shape (N,)
-        Vibration amplitude at each station (m); a scalar applies to all.
-
-    Returns
-    -------
-    callable
-        ``provider(frequency_hz) -> (K (N/m), C (N*s/m))``, the sums
-        ``sum_i K_i n_i n_i^T`` and ``sum_i C_i n_i n_i^T``.
-
-    Raises
-    ------
-    ImportError
-        If this installation has no ``foilcoeffs.bearing``.
-    """
-    try:
-        from foilcoeffs.bearing import support_matrices
-    except ImportError as exc:
-        raise ImportError("table_provider needs foilcoeffs.bearing.support_matrices, which "
-                          "this foilcoeffs installation does not provide; "
-                          "isotropic_table_provider needs only the table") from exc
-
-    def provider(frequency_hz):
-        return support_matrices(table, angle_rad, static_load_n, amplitude_m, frequency_hz)
-
-    return provider
-
-
-def isotropic_table_provider(table, static_load_n, amplitude_m, **lookup_kwargs):
-    """Isotropic support from ``table.lookup``: one equivalent bump per axis.
-
-    The table analogue of :func:`closed_form_provider`:
-    ``K = diag(K_b, K_b)``, ``C = diag(C_b, C_b)`` with
-    ``(K_b, C_b) = table.lookup(frequency_hz, amplitude_m, static_load_n)``.
-
-    Parameters
-    ----------
-    table : foilcoeffs.table.CoefficientTable
-        Coefficient table (any object with that ``lookup`` signature).
-    static_load_n : float
-        Static load of the equivalent bump (N), > 0.
-    amplitude_m : float
-        Vibration amplitude (m), > 0.
-    **lookup_kwargs
-        Passed to ``table.lookup`` (e.g. ``method``, ``bounds``, ``invalid``).
-
-    Returns
-    -------
-    callable
-        ``provider(frequency_hz) -> (K (N/m), C (N*s/m))``, 2x2 arrays.
-    """
-    if not callable(getattr(table, "lookup", None)):
-        raise ParameterError(f"table must have a lookup(frequency_hz, amplitude_m, static_load_n) "
-                             f"method, got {type(table).__name__}")
-    f0 = _scalar("static_load_n", static_load_n, "N", low=0.0, low_open=True)
-    amp = _scalar("amplitude_m", amplitude_m, "m", low=0.0, low_open=True)
-
-    def provider(frequency_hz):
-        f = _scalar("frequency_hz", frequency_hz, "Hz", low=0.0, low_open=True)
-        k, c = (float(np.asarray(v)) for v in table.lookup(f, amp, f0, **lookup_kwargs))
-        return np.diag([k, k]), np.diag([c, c])
-
-    return provider
 
 
 # -- arrays and elements ------------------------------------------------------------
@@ -520,85 +381,6 @@ def _checked_coefficients(coefficients):
             raise ParameterError(f"{name} has {v.size} values; allowed: one per speed ({w.size})")
         out[name] = v
     return out
-
-
-def _speeds(speeds):
-    w = _array("speeds", speeds, "rad/s", low=0.0, low_open=True).ravel()
-    if w.size == 0:
-        raise ParameterError("speeds is empty; allowed: at least one speed (rad/s)")
-    d = np.diff(w)
-    if np.any(d <= 0.0):
-        i = int(np.argmax(d <= 0.0))
-        raise ParameterError(
-            f"speeds must be strictly increasing; speeds[{i + 1}] = {float(w[i + 1])!r} rad/s "
-            f"follows speeds[{i}] = {float(w[i])!r} rad/s")
-    return w
-
-
-def _matrix(name, value, unit):
-    m = _array(name, value, unit)
-    if m.shape != (2, 2):
-        raise ParameterError(f"{name} has shape {m.shape}; allowed shape (2, 2) ({unit}) in (x, y)")
-    return m
-
-
-def _array(name, value, unit, low=None, low_open=False):
-    try:
-        a = np.array(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ParameterError(f"{name} must be an array of real numbers ({unit})") from None
-    bad = ~np.isfinite(a)
-    if bad.any():
-        raise ParameterError(f"{name} has a non-finite value {float(a[bad].ravel()[0])!r}; "
-                             f"allowed: finite values ({unit})")
-    if low is not None:
-        bad = a <= low if low_open else a < low
-        if bad.any():
-            br = "(" if low_open else "["
-            raise ParameterError(f"{name} has value {float(a[bad].ravel()[0])!r} out of range; allowed "
-                                 f"range {br}{low!r}, inf) {unit}")
-    return a
-
-
-def _scalar(name, value, unit, low=None, low_open=False):
-    a = _array(name, value, unit, low=low, low_open=low_open)
-    if a.ndim != 0:
-        raise ParameterError(f"{name} must be a scalar ({unit}), got shape {a.shape}")
-    return float(a)
-
-
-def _ross():
-    """Import ROSS, silencing the REFPROP banner its ``ccp`` dependency prints.
-
-    ROSS pulls in ``ccp``, whose import tries to load the proprietary REFPROP
-    library and prints an "ERROR: Could not load REFPROP" banner from C even
-    though ROSS's rotordynamics do not need it.  The banner is dropped by
-    redirecting the process's stdout/stderr file descriptors during the
-    first import only; a genuine ImportError is still raised.
-    """
-    import sys
-    if "ross" in sys.modules:
-        return sys.modules["ross"]
-    import os
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = [os.dup(1), os.dup(2)]
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        os.dup2(devnull, 2)
-        import ross
-    except ImportError as exc:
-        raise ImportError("this function needs ROSS: pip install 'ross-rotordynamics==2.3.0' "
-                          "'plotly<6'") from exc
-    finally:
-        sys.stdout.flush()
-        sys.stderr.flush()
-        os.dup2(saved[0], 1)
-        os.dup2(saved[1], 2)
-        for fd in (*saved, devnull):
-            os.close(fd)
-    return ross
 
 
 # -- re-exports (ross_figures imports the helpers above lazily, inside its functions) --

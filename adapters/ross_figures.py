@@ -56,7 +56,8 @@ def example_rotor(bearing_coefficients, *, shaft_length=0.3, shaft_diameter=0.04
         Nodes ``0 .. n_elements``; supports at both ends, disk at
         ``n_elements // 2``.
     """
-    from .ross_bearing import _ross, _scalar, bearing_element
+    from ._ross_checks import _ross, _scalar
+    from .ross_bearing import bearing_element
 
     rs = _ross()
     ne = n_elements
@@ -113,7 +114,7 @@ def save_unbalance_figure(directory, rotor, node, unbalance_magnitude, speeds, *
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .ross_bearing import _scalar, _speeds
+    from ._ross_checks import _scalar, _speeds
 
     out_dir = Path(directory)
     if not out_dir.is_dir():
