@@ -40,6 +40,7 @@ from .supports import Support
 
 __all__ = [
     "growth_rates",
+    "mode_eigenvalues",
     "LimitCyclePrediction",
     "predict_limit_cycle",
     "WhirlSimulation",
@@ -116,6 +117,48 @@ def growth_rates(rotor: SupportedRotor, radii_m, *, omega_guess_rad_s=None, max_
         raise ParameterError(f"radii_m must be a non-empty 1-D array of positive radii (m), got {radii_m!r}")
     w0 = _guess_omega(rotor, r) if omega_guess_rad_s is None else _scalar(
         "omega_guess_rad_s", omega_guess_rad_s, low=0.0, low_open=True, unit="rad/s")
+    lam, done, its = _self_consistent_modes(rotor, r, w0, max_iter)
+    nr, nm = lam.shape
+    conv = done.reshape(nr, nm) & np.isfinite(lam).any(axis=1, keepdims=True)
+    re = np.where(np.isfinite(lam), lam.real, -np.inf)
+    j = np.argmax(re, axis=1)
+    crit = lam[np.arange(nr), j]
+    return pd.DataFrame({"radius_m": r, "growth_rate": crit.real, "whirl_rad_s": crit.imag,
+                         "converged": conv.all(axis=1) & (its.reshape(nr, nm).max(axis=1) < max_iter),
+                         "iterations": its.reshape(nr, nm).max(axis=1)})
+
+
+def mode_eigenvalues(rotor: SupportedRotor, radius_m: float, *, omega_guess_rad_s=None,
+                     max_iter: int = 100) -> np.ndarray:
+    """Self-consistent eigenvalue of every oscillating mode at one whirl radius (1/s).
+
+    Each mode is evaluated with the supports at its own frequency, as in
+    :func:`growth_rates`; NaN for modes that stop oscillating.
+
+    Parameters
+    ----------
+    rotor : SupportedRotor
+    radius_m : float
+        Whirl radius = bump amplitude (m), > 0.
+    omega_guess_rad_s : float, optional
+        Starting frequency (rad/s), as in :func:`growth_rates`.
+    max_iter : int
+        Fixed-point iterations allowed.
+
+    Returns
+    -------
+    ndarray of complex
+        One eigenvalue per mode (upper half plane), sorted by frequency.
+    """
+    r = np.array([_scalar("radius_m", radius_m, low=0.0, low_open=True, unit="m")])
+    w0 = _guess_omega(rotor, r) if omega_guess_rad_s is None else _scalar(
+        "omega_guess_rad_s", omega_guess_rad_s, low=0.0, low_open=True, unit="rad/s")
+    lam = _self_consistent_modes(rotor, r, w0, max_iter)[0][0]
+    return lam[np.argsort(np.where(np.isfinite(lam), lam.imag, np.inf))]
+
+
+def _self_consistent_modes(rotor, r, w0, max_iter):
+    """Per-mode fixed points ``w_j = Im(lambda_j)``; returns (lam (nr, nm), done, its)."""
     c, k = rotor.matrices_at(np.full(r.shape, w0 / (2 * np.pi)), r)
     ev = np.linalg.eigvals(_first_order(rotor.mass, c, k))
     ev = np.sort_complex(ev)[:, ev.shape[1] // 2:]  # one of each conjugate pair, Im >= 0
@@ -137,14 +180,7 @@ def growth_rates(rotor: SupportedRotor, radii_m, *, omega_guess_rad_s=None, max_
         lam[todo] = np.where(osc, pick, lam[todo])
         its[todo] = it
         done[todo[conv | ~osc]] = True
-    lam = lam.reshape(nr, nm)
-    conv = done.reshape(nr, nm) & np.isfinite(lam).any(axis=1, keepdims=True)
-    re = np.where(np.isfinite(lam), lam.real, -np.inf)
-    j = np.argmax(re, axis=1)
-    crit = lam[np.arange(nr), j]
-    return pd.DataFrame({"radius_m": r, "growth_rate": crit.real, "whirl_rad_s": crit.imag,
-                         "converged": conv.all(axis=1) & (its.reshape(nr, nm).max(axis=1) < max_iter),
-                         "iterations": its.reshape(nr, nm).max(axis=1)})
+    return lam.reshape(nr, nm), done, its
 
 
 @dataclass(frozen=True)
@@ -169,6 +205,14 @@ class LimitCyclePrediction:
         The scan, see :func:`growth_rates`.
     message : str
         One-sentence summary.
+    marginal_whirl_rad_s : tuple of float
+        Frequencies (rad/s) of every mode whose self-consistent growth rate
+        is zero at the predicted radius (to :data:`MARGINAL_RTOL`).  More
+        than one means the radius is shared by several modes (e.g. identical
+        bearings whose loop energy balance does not depend on frequency):
+        equivalent linearisation cannot tell which mode the rotor settles
+        on, nor whether that cycle is stable against the others; a time
+        simulation can.
     """
 
     status: str
@@ -177,6 +221,33 @@ class LimitCyclePrediction:
     crossings: tuple
     curve: pd.DataFrame
     message: str
+    marginal_whirl_rad_s: tuple = ()
+
+
+#: A mode counts as marginal at the predicted radius when its growth rate
+#: is below this fraction of its frequency (the crossing is found to 1e-6
+#: in radius; the growth-rate slope there is O(1e-2) of the frequency).
+MARGINAL_RTOL = 1e-4
+
+
+def _marginal_modes(rotor, radius, whirl):
+    """Frequencies (rad/s) of the modes with zero self-consistent growth at ``radius``.
+
+    Each mode found from the predicted whirl is re-evaluated starting from its
+    own frequency, so every mode sees its supports at its own frequency.
+    """
+    found = []
+    lam0 = mode_eigenvalues(rotor, radius, omega_guess_rad_s=whirl)
+    for w in lam0.imag[np.isfinite(lam0)]:
+        lam = mode_eigenvalues(rotor, radius, omega_guess_rad_s=float(w))
+        ok = np.isfinite(lam)
+        if not ok.any():
+            continue
+        v = lam[ok][np.argmin(np.abs(lam[ok].imag - w))]
+        if abs(v.real) <= MARGINAL_RTOL * abs(v.imag) and all(
+                abs(v.imag - f) > 1e-6 * abs(f) for f in found):
+            found.append(float(v.imag))
+    return tuple(sorted(found))
 
 
 def _default_radii(rotor: SupportedRotor, n: int):
@@ -232,9 +303,15 @@ def predict_limit_cycle(rotor: SupportedRotor, radii_m=None, *, n_radii: int = 1
                                     f"no limit cycle: the whirl decays at every radius from {span}")
     first = crossings[0]
     if first["stable"]:
+        marginal = _marginal_modes(rotor, first["radius_m"], first["whirl_rad_s"])
+        msg = f"limit cycle at radius {first['radius_m']:.4g} m, whirl {first['whirl_rad_s']:.4g} rad/s"
+        if len(marginal) > 1:
+            msg += (f"; {len(marginal)} modes are marginal at this radius (whirl "
+                    + ", ".join(f"{w:.4g}" for w in marginal) + " rad/s): which one the rotor "
+                    "settles on, and whether that cycle is stable against the others, needs a "
+                    "time simulation")
         return LimitCyclePrediction("limit_cycle", first["radius_m"], first["whirl_rad_s"], tuple(crossings),
-                                    curve, f"limit cycle at radius {first['radius_m']:.4g} m, "
-                                    f"whirl {first['whirl_rad_s']:.4g} rad/s")
+                                    curve, msg, marginal)
     return LimitCyclePrediction("stable_at_small_radius", np.nan, np.nan, tuple(crossings), curve,
                                 f"small whirl decays; it grows above {first['radius_m']:.4g} m")
 

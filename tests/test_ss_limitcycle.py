@@ -105,12 +105,26 @@ def test_time_simulation_settles_on_predicted_limit_cycle(kxy):
 
 
 def test_flexible_rotor_reaches_predicted_limit_cycle():
+    """Identical bearings share one loop-energy balance, so several modes are
+    marginal at the predicted radius; the simulation settles on one of them
+    (here the journals' out-of-phase mode, not the disk mode) - radius and
+    frequency both checked against that mode."""
     rotor = limitcycle.validation_rotor(1.0e6, shaft_stiffness_n_per_m=2.0e7, journal_mass_kg=1.0)
     p = limitcycle.predict_limit_cycle(rotor)
+    assert len(p.marginal_whirl_rad_s) >= 2 and "marginal" in p.message
     ring = rotor.supports[0]
     sim = limitcycle.simulate_whirl(rotor, 1.0, initial_radius_m=0.5 * ring.stick_radius_m,
                                     steps_per_period=48, record_every=2)
     np.testing.assert_allclose(sim.settled_amplitude(0.2), p.radius_m, rtol=LIMIT_CYCLE_RTOL)
+    w_sim = float(np.mean(sim.whirl_rad_s(0.2)))
+    nearest = min(p.marginal_whirl_rad_s, key=lambda w: abs(w - w_sim))
+    assert w_sim == pytest.approx(nearest, rel=WHIRL_FREQUENCY_RTOL)
+
+
+def test_rigid_rotor_has_one_marginal_mode():
+    p = limitcycle.predict_limit_cycle(limitcycle.validation_rotor(1.0e6))
+    assert len(p.marginal_whirl_rad_s) == 1
+    assert p.marginal_whirl_rad_s[0] == pytest.approx(p.whirl_rad_s, rel=1e-9)
 
 
 def test_unstable_prediction_grows_past_liftoff_in_simulation():
