@@ -10,11 +10,11 @@ works uninstalled.  The adapters use only the public API of
 ``foilcoeffs.figures`` entry-point group).
 
 Modules: :mod:`~foilcoeffs.adapters.statespace`, ``rotor``, ``supports``,
-``resonance``, ``limitcycle`` (python-control state space), ``rotor_mhb`` and
+``resonance``, ``limitcycle``, ``whirl`` (python-control state space), ``rotor_mhb`` and
 ``resonance_check`` (rotor-level multi-harmonic balance, every bump nonlinear),
 :mod:`~foilcoeffs.adapters.describing` (describing function),
 :mod:`~foilcoeffs.adapters.ross_bearing` and ``ross_table`` (ROSS),
-:mod:`~foilcoeffs.adapters.modal` (frequency-consistent modes, Campbell,
-critical speeds; state space and ROSS), :mod:`~foilcoeffs.adapters.forced`
+:mod:`~foilcoeffs.adapters.modal` (frequency-consistent modes; state space
+and ROSS), ``campbell`` (Campbell diagrams, critical speeds), :mod:`~foilcoeffs.adapters.forced`
 (amplitude-consistent unbalance response per bump station), ``figures``.
 """

@@ -17,10 +17,10 @@ the imaginary part of that eigenvalue (a fixed point, found by iteration).
 A limit cycle is where ``sigma(r)`` crosses zero from above as ``r`` grows
 (a perturbation below it grows, one above it decays).
 
-Validation (:func:`simulate_whirl`).  The same rotor with every ring bump
-integrated by the exact hysteretic update ``BumpModel.step`` (vectorised
-over bumps) and velocity Verlet, started from a small perturbation along
-the unstable mode.
+Validation (:func:`foilcoeffs.adapters.whirl.simulate_whirl`).  The same
+rotor with every ring bump integrated by the exact hysteretic update
+``BumpModel.step`` (vectorised over bumps) and velocity Verlet, started from
+a small perturbation along the unstable mode.
 """
 
 from __future__ import annotations
@@ -44,8 +44,6 @@ __all__ = [
     "mode_eigenvalues",
     "LimitCyclePrediction",
     "predict_limit_cycle",
-    "WhirlSimulation",
-    "simulate_whirl",
     "validation_rotor",
 ]
 
@@ -344,173 +342,6 @@ def predict_limit_cycle(rotor: SupportedRotor, radii_m=None, *, n_radii: int = 1
                                     curve, msg, marginal)
     return LimitCyclePrediction("stable_at_small_radius", np.nan, np.nan, tuple(crossings), curve,
                                 f"small whirl decays; it grows above {first['radius_m']:.4g} m")
-
-
-@dataclass(frozen=True)
-class WhirlSimulation:
-    """Time history of a rotor on nonlinear bump rings.
-
-    Attributes
-    ----------
-    time_s : ndarray, shape (nt,)
-        Recorded times (s).
-    journal_m : ndarray, shape (nt, n_rings, 2)
-        x/y displacement at each ring's DOFs (m).
-    ring_names : tuple of str
-        Ring labels.
-    dt_s : float
-        Integration step (s).
-    """
-
-    time_s: np.ndarray
-    journal_m: np.ndarray
-    ring_names: tuple
-    dt_s: float
-
-    @property
-    def radius_m(self) -> np.ndarray:
-        """Instantaneous whirl radius at each ring (m), shape (nt, n_rings)."""
-        return np.hypot(self.journal_m[..., 0], self.journal_m[..., 1])
-
-    def settled_amplitude(self, window_fraction: float = 0.2) -> np.ndarray:
-        """Bump amplitude at the end of the run, per ring (m).
-
-        Half the peak-to-peak of the x and of the y displacement over the
-        last ``window_fraction`` of the record, averaged: the amplitude seen
-        by bumps pushing along x and y, as the coefficients define it.
-
-        Parameters
-        ----------
-        window_fraction : float
-            Fraction of the record used, in (0, 1] (dimensionless).
-        """
-        f = _scalar("window_fraction", window_fraction, low=0.0, low_open=True)
-        n0 = int(len(self.time_s) * (1.0 - min(f, 1.0)))
-        q = self.journal_m[n0:]
-        return 0.25 * ((q.max(axis=0) - q.min(axis=0))).sum(axis=-1)
-
-
-    def whirl_rad_s(self, window_fraction: float = 0.2) -> np.ndarray:
-        """Mean whirl frequency at the end of the run, per ring (rad/s; > 0 forward).
-
-        Slope of a least-squares line through the unwrapped orbit angle
-        ``atan2(y, x)`` over the last ``window_fraction`` of the record.
-
-        Parameters
-        ----------
-        window_fraction : float
-            Fraction of the record used, in (0, 1] (dimensionless).
-        """
-        f = _scalar("window_fraction", window_fraction, low=0.0, low_open=True)
-        n0 = int(len(self.time_s) * (1.0 - min(f, 1.0)))
-        ang = np.unwrap(np.arctan2(self.journal_m[n0:, :, 1], self.journal_m[n0:, :, 0]), axis=0)
-        t = self.time_s[n0:] - self.time_s[n0]
-        return np.polyfit(t, ang, 1)[0]
-
-
-def simulate_whirl(rotor: SupportedRotor, duration_s: float, *, initial_radius_m: float,
-                   dt_s: float | None = None, steps_per_period: int = 64,
-                   record_every: int = 1) -> WhirlSimulation:
-    """Integrate the rotor with every :class:`BumpRing` bump nonlinear (exact hysteresis).
-
-    Each bump's tip displacement is ``X0 + n_i . q`` and its force comes
-    from ``BumpModel.step`` (friction-node state carried per bump, all bumps
-    of one model in one vectorised call); the rotor force is
-    ``-sum_i f_i n_i``.  Fixed supports and the rotor matrices are linear.
-    Velocity Verlet, with the velocity-dependent linear forces treated by the
-    trapezoidal rule.  Nodes start as if loaded from zero to ``X0``; the
-    initial state is the real part of the least stable mode of the stuck
-    linearisation, scaled to ``initial_radius_m`` at the first ring.
-
-    Parameters
-    ----------
-    rotor : SupportedRotor
-        Supports must be :class:`BumpRing` or fixed :class:`Support`.
-    duration_s : float
-        Simulated time (s), > 0.
-    initial_radius_m : float
-        Initial whirl radius at the first ring (m), > 0.
-    dt_s : float, optional
-        Time step (s); default ``2 pi / (steps_per_period * w_max)`` with
-        ``w_max`` the highest stuck natural frequency.
-    steps_per_period : int
-        Steps per period of the highest stuck mode, for the default step.
-    record_every : int
-        Record every this many steps.
-
-    Returns
-    -------
-    WhirlSimulation
-    """
-    t_end = _scalar("duration_s", duration_s, low=0.0, low_open=True, unit="s")
-    r0 = _scalar("initial_radius_m", initial_radius_m, low=0.0, low_open=True, unit="m")
-    rings = [s for s in rotor.supports if isinstance(s, BumpRing)]
-    others = [s for s in rotor.supports if not isinstance(s, (BumpRing, Support))]
-    if not rings or others:
-        raise ParameterError("simulate_whirl needs BumpRing supports (and only fixed Supports besides); "
-                             f"got {[type(s).__name__ for s in rotor.supports]}")
-    n = rotor.n_dofs
-    cv, kl = rotor.base_matrices()
-    for s in rotor.supports:
-        if isinstance(s, Support):
-            idx = [rotor.dof_index(d) for d in s.dofs]
-            kl[np.ix_(idx, idx)] += s.stiffness
-            cv[np.ix_(idx, idx)] += s.damping
-    # Bump geometry: tip = x0 + D q, rotor force = -D^T f, grouped by bump model.
-    groups = {}
-    for ring in rings:
-        ix, iy = (rotor.dof_index(d) for d in ring.dofs)
-        rows = np.zeros((ring.n_bumps, n))
-        rows[:, ix], rows[:, iy] = ring.directions[:, 0], ring.directions[:, 1]
-        g = groups.setdefault(ring.model, {"D": [], "x0": []})
-        g["D"].append(rows)
-        g["x0"].append(np.full(ring.n_bumps, ring.preload_deflection_m))
-    groups = [(mdl, np.vstack(g["D"]), np.concatenate(g["x0"])) for mdl, g in groups.items()]
-    k_stuck = kl + sum(mdl.k1 * d.T @ d for mdl, d, _ in groups)
-    minv = np.linalg.inv(rotor.mass)
-    a_lin = _first_order(rotor.mass, cv[None], k_stuck[None])[0]
-    ev, vec = np.linalg.eig(a_lin)
-    w_max = float(np.abs(ev).max())
-    steps_per_period = _v.integer("steps_per_period", steps_per_period, low=8)
-    dt = (2 * np.pi / (steps_per_period * w_max)) if dt_s is None else _scalar(
-        "dt_s", dt_s, low=0.0, low_open=True, unit="s")
-    osc = ev.imag > _OSCILLATING * np.abs(ev)
-    j = int(np.argmax(np.where(osc, ev.real, -np.inf)))
-    ix, iy = (rotor.dof_index(d) for d in rings[0].dofs)
-    phi = vec[:, j] / max(np.hypot(abs(vec[ix, j]), abs(vec[iy, j])), np.finfo(float).tiny)
-    q = r0 * phi[:n].real
-    v = r0 * phi[n:].real
-    nodes = [mdl.loading_ratio * x0 for mdl, _, x0 in groups]
-
-    def forces(q, nodes):
-        p = -kl @ q
-        new = []
-        for (mdl, d, x0), x2 in zip(groups, nodes):
-            f, x2n = mdl.step(x0 + d @ q, x2)
-            p -= d.T @ f
-            new.append(x2n)
-        return p, new
-
-    h = 0.5 * dt
-    lhs = np.linalg.inv(np.eye(n) + h * minv @ cv)
-    minv_cv = minv @ cv
-    p, nodes = forces(q, nodes)
-    acc = minv @ p - minv_cv @ v
-    nsteps = int(np.ceil(t_end / dt))
-    every = _v.integer("record_every", record_every, low=1)
-    sel = np.array([[rotor.dof_index(d) for d in ring.dofs] for ring in rings])
-    rec = np.empty((nsteps // every + 1, len(rings), 2))
-    rec[0] = q[sel]
-    for step in range(1, nsteps + 1):
-        q = q + dt * v + (0.5 * dt * dt) * acc
-        p_new, nodes = forces(q, nodes)
-        v = lhs @ (v + h * (minv @ (p + p_new)) - h * (minv_cv @ v))
-        acc = minv @ p_new - minv_cv @ v
-        p = p_new
-        if step % every == 0:
-            rec[step // every] = q[sel]
-    t = np.arange(rec.shape[0]) * every * dt
-    return WhirlSimulation(t, rec, tuple(r.name for r in rings), dt)
 
 
 def validation_rotor(k_xy_n_per_m: float, *, model: BumpModel | None = None, disk_mass_kg: float = 15.0,

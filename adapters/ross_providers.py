@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 
 import foilcoeffs as fc
-from foilcoeffs.errors import ParameterError
 
 from foilcoeffs import _validate as _v
 from ._ross_checks import _matrix, _scalar

@@ -13,7 +13,7 @@ table at its frequency nodes.
 A frequency outside the table raises :class:`~foilcoeffs.errors.OutOfRangeError`
 naming the frequency and the range; in particular ROSS's
 ``run_critical_speed`` (which starts with ``run_modal(0)``) and
-``run_modal(0)`` raise it: use :func:`foilcoeffs.adapters.modal.critical_speeds`.
+``run_modal(0)`` raise it: use :func:`foilcoeffs.adapters.campbell.critical_speeds`.
 Saving the rotor is refused (:class:`~foilcoeffs.adapters.ross_bearing.RefuseSave`).
 
 Station loads: the isotropic route takes one equivalent bump's static load
@@ -62,7 +62,7 @@ class TableEvaluator:
                 f"bearing asked at frequency {w!r} rad/s ({w / (2 * np.pi)!r} Hz), outside the table's "
                 f"range [{self.lo!r}, {self.hi!r}] rad/s; ROSS's run_modal(0) and run_critical_speed "
                 "evaluate bearings at speed 0: use foilcoeffs.adapters.modal.consistent_modes / "
-                "critical_speeds")
+                "foilcoeffs.adapters.campbell.critical_speeds")
         k, c = self.provider(w / (2.0 * np.pi))
         self.calls += 1
         self._last = (w, (np.asarray(k, dtype=float), np.asarray(c, dtype=float)))

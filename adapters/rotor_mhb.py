@@ -57,7 +57,6 @@ def rotor_system(rotor: SupportedRotor) -> RotorSystem:
     """
     if not isinstance(rotor, SupportedRotor):
         raise ParameterError(f"rotor must be a SupportedRotor, got {type(rotor).__name__}")
-    n = rotor.n_dofs
     c = np.array(rotor.damping, dtype=float)
     k = np.array(rotor.stiffness, dtype=float)
     if rotor.cross_stiffness is not None:

@@ -23,7 +23,7 @@ import numpy as np
 
 from foilcoeffs import BumpModel, stick_amplitude
 
-from . import limitcycle, resonance, rotor
+from . import limitcycle, resonance, rotor, whirl
 
 __all__ = ["write_figures", "plot_swanson_resonance", "plot_growth", "plot_orbit",
            "plot_limitcycle_validation", "plot_rotor_unbalance"]
@@ -119,7 +119,7 @@ def plot_orbit(runs: dict, path):
     Parameters
     ----------
     runs : dict
-        Label -> (:class:`~foilcoeffs.adapters.limitcycle.WhirlSimulation`,
+        Label -> (:class:`~foilcoeffs.adapters.whirl.WhirlSimulation`,
         :class:`~foilcoeffs.adapters.limitcycle.LimitCyclePrediction`).
     path : str or path-like
         PNG file written.
@@ -168,7 +168,7 @@ def plot_limitcycle_validation(directory, *, model: BumpModel | None = None,
         label = f"k_xy = {kxy / 1e6:g} MN/m"
         preds[label] = pred
         ring = rotor.supports[0]
-        sim = limitcycle.simulate_whirl(rotor, duration_s, initial_radius_m=0.5 * ring.stick_radius_m,
+        sim = whirl.simulate_whirl(rotor, duration_s, initial_radius_m=0.5 * ring.stick_radius_m,
                                         record_every=2)
         runs[label] = (sim, pred)
     return [plot_growth(preds, out / "ss_limitcycle_growth.png"),

@@ -37,7 +37,7 @@ from typing import Sequence
 import numpy as np
 
 import foilcoeffs
-from foilcoeffs import BumpModel, ParameterError
+from foilcoeffs import ParameterError
 
 from foilcoeffs import _validate as _v
 

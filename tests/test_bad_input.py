@@ -24,7 +24,7 @@ from hypothesis import strategies as st
 import foilcoeffs as fc
 from foilcoeffs import FoilcoeffsError, ParameterTypeError
 from foilcoeffs.adapters import (describing, limitcycle, resonance, ross_bearing, ross_providers, rotor,
-                                 statespace)
+                                 statespace, whirl)
 from foilcoeffs.app import cli
 from foilcoeffs.tables.table import _closed_form_table
 
@@ -230,7 +230,7 @@ CASES = [
      {"radii_m": "pos" + A}),
     ("predict_limit_cycle", limitcycle.predict_limit_cycle, dict(rotor=ROTOR, radii_m=[1e-6, 2e-6]),
      {"radii_m": "axis?"}),
-    ("simulate_whirl", limitcycle.simulate_whirl,
+    ("simulate_whirl", whirl.simulate_whirl,
      dict(rotor=ROTOR, duration_s=0.001, initial_radius_m=1e-6),
      {"duration_s": "pos", "initial_radius_m": "pos", "steps_per_period": "int>=8"}),
     ("amplitude_grid", resonance.amplitude_grid, dict(model=MODEL, static_load_n=100.0, n=20),

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from foilcoeffs import BumpModel, ParameterError
-from foilcoeffs.adapters import modal, modal_checks
+from foilcoeffs.adapters import campbell, modal, modal_checks
 from foilcoeffs.adapters.rotor import jeffcott_rotor
 from foilcoeffs.adapters.statespace import ProviderSupport, SupportedRotor
 from foilcoeffs.adapters.supports import ClosedFormProvider
@@ -121,7 +121,7 @@ def _gyro_system():
 def test_campbell_modes_are_roots_of_the_determinant():
     sysm = _gyro_system()
     speeds = np.array([500.0, 1000.0, 2000.0])
-    cb = modal.campbell(sysm, speeds, n_modes=4)
+    cb = campbell.campbell(sysm, speeds, n_modes=4)
     assert cb.converged.all()
     assert cb.frequency_rad_s.shape == (3, 4)
     for i, s in enumerate(speeds):
@@ -139,7 +139,7 @@ def test_campbell_modes_are_roots_of_the_determinant():
 
 def test_critical_speed_is_where_whirl_equals_speed():
     sysm = _gyro_system()
-    crit = modal.critical_speeds(sysm, (100.0, 3000.0), n_modes=4, n_grid=10)
+    crit = campbell.critical_speeds(sysm, (100.0, 3000.0), n_modes=4, n_grid=10)
     assert crit
     for c in crit:
         m = modal.consistent_modes(sysm, c["speed_rad_s"], n_modes=4)
@@ -148,7 +148,7 @@ def test_critical_speed_is_where_whirl_equals_speed():
 
 def test_overdamped_backward_mode_is_flagged_lost():
     """At 5000 rad/s the backward conical mode's whirl is so low that C = D/omega overdamps it."""
-    cb = modal.campbell(_gyro_system(), [500.0, 2000.0, 5000.0], n_modes=4)
+    cb = campbell.campbell(_gyro_system(), [500.0, 2000.0, 5000.0], n_modes=4)
     backward = [m for m in cb.results[-1].modes if not m.converged]
     assert backward and any("mode lost" in m.message or "same mode" in m.message for m in backward)
     assert np.isnan(cb.frequency_rad_s[-1]).any()
@@ -175,4 +175,4 @@ def test_input_errors():
     with pytest.raises(ParameterError, match="system must be a SupportedRotor"):
         modal.consistent_modes(3.0, 100.0)
     with pytest.raises(ParameterError, match="speed_range_rad_s"):
-        modal.critical_speeds(_gyro_system(), (10.0, 5.0))
+        campbell.critical_speeds(_gyro_system(), (10.0, 5.0))

@@ -22,7 +22,7 @@ from foilcoeffs.errors import OutOfRangeError, ParameterError
 
 rs = pytest.importorskip("ross")
 
-from foilcoeffs.adapters import forced, modal, modal_checks, stations  # noqa: E402
+from foilcoeffs.adapters import campbell, forced, modal, modal_checks, stations  # noqa: E402
 from foilcoeffs.adapters import ross_bearing as rb  # noqa: E402
 from foilcoeffs.adapters import ross_table as rt  # noqa: E402
 
@@ -101,7 +101,7 @@ def test_readme_log_decs(foil_rotor):
 
 
 def test_campbell_of_a_ross_rotor_continues_each_mode(foil_rotor):
-    cb = modal.campbell(foil_rotor, [1000.0, 3000.0], n_modes=2)
+    cb = campbell.campbell(foil_rotor, [1000.0, 3000.0], n_modes=2)
     assert cb.converged.all()
     alone = modal.consistent_modes(foil_rotor, 3000.0, n_modes=2)
     np.testing.assert_allclose(np.sort(cb.frequency_rad_s[1]), alone.frequency_rad_s, rtol=EIGEN_RTOL)
@@ -165,7 +165,7 @@ def test_save_is_refused_with_the_reason(foil_rotor, example, tmp_path):
 def test_critical_speeds_replace_run_critical_speed(foil_rotor):
     with pytest.raises(OutOfRangeError, match="critical_speeds"):
         foil_rotor.run_critical_speed(num_modes=8)
-    crit = modal.critical_speeds(foil_rotor, (60.0, 450.0), n_modes=4, n_grid=6)
+    crit = campbell.critical_speeds(foil_rotor, (60.0, 450.0), n_modes=4, n_grid=6)
     assert len(crit) == 4
     np.testing.assert_allclose([c["speed_rad_s"] for c in crit], [109.09, 109.86, 355.76, 378.0], rtol=README_RTOL)
     np.testing.assert_allclose([c["log_dec"] for c in crit], [0.422, 0.432, 0.940, 0.829], rtol=2 * README_RTOL)

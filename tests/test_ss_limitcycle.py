@@ -15,7 +15,7 @@ from scipy.optimize import brentq
 
 import foilcoeffs
 from foilcoeffs import BumpModel, ParameterError
-from foilcoeffs.adapters import limitcycle
+from foilcoeffs.adapters import limitcycle, whirl
 from foilcoeffs.adapters.rotor import BumpRing
 from foilcoeffs.adapters.statespace import Support
 
@@ -95,7 +95,7 @@ def test_time_simulation_settles_on_predicted_limit_cycle(kxy):
     rotor = limitcycle.validation_rotor(kxy)
     ring = rotor.supports[0]
     p = limitcycle.predict_limit_cycle(rotor)
-    sim = limitcycle.simulate_whirl(rotor, 0.6, initial_radius_m=0.5 * ring.stick_radius_m)
+    sim = whirl.simulate_whirl(rotor, 0.6, initial_radius_m=0.5 * ring.stick_radius_m)
     settled = sim.settled_amplitude(0.2)
     earlier = sim.settled_amplitude(0.4)
     np.testing.assert_allclose(settled, earlier, rtol=0.01)  # it has settled
@@ -113,7 +113,7 @@ def test_flexible_rotor_reaches_predicted_limit_cycle():
     p = limitcycle.predict_limit_cycle(rotor)
     assert len(p.marginal_whirl_rad_s) >= 2 and "marginal" in p.message
     ring = rotor.supports[0]
-    sim = limitcycle.simulate_whirl(rotor, 1.0, initial_radius_m=0.5 * ring.stick_radius_m,
+    sim = whirl.simulate_whirl(rotor, 1.0, initial_radius_m=0.5 * ring.stick_radius_m,
                                     steps_per_period=48, record_every=2)
     np.testing.assert_allclose(sim.settled_amplitude(0.2), p.radius_m, rtol=LIMIT_CYCLE_RTOL)
     w_sim = float(np.mean(sim.whirl_rad_s(0.2)))
@@ -131,7 +131,7 @@ def test_unstable_prediction_grows_past_liftoff_in_simulation():
     rotor = limitcycle.validation_rotor(5.0e6)
     ring = rotor.supports[0]
     with np.errstate(over="ignore", invalid="ignore"):
-        sim = limitcycle.simulate_whirl(rotor, 0.08, initial_radius_m=0.5 * ring.stick_radius_m)
+        sim = whirl.simulate_whirl(rotor, 0.08, initial_radius_m=0.5 * ring.stick_radius_m)
     assert np.nanmax(sim.radius_m) > ring.liftoff_radius_m
 
 
@@ -142,7 +142,7 @@ def test_bad_limit_cycle_inputs():
     with pytest.raises(ParameterError, match=r"radii_m\[0\] = -1e-06 m is not allowed; expected finite real numbers > 0.0 m"):
         limitcycle.growth_rates(rotor, [-1e-6])
     with pytest.raises(ParameterError, match=r"initial_radius_m = 0.0 m is not allowed; expected a finite real number > 0.0 m"):
-        limitcycle.simulate_whirl(rotor, 0.1, initial_radius_m=0.0)
+        whirl.simulate_whirl(rotor, 0.1, initial_radius_m=0.0)
     ring = BumpRing(("x", "y"), MODEL, LOAD_N)
     assert ring.liftoff_radius_m > ring.stick_radius_m
 

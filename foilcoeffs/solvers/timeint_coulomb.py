@@ -13,7 +13,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _validate as _v
-from ..errors import ParameterError
 from ..model.coulomb import CoulombModel
 from .timeint import MIN_STEPS_PER_CYCLE, _fit_step, _Frozen, _state
 
