@@ -49,6 +49,11 @@ class WhirlSimulation:
     ring_names: tuple
     dt_s: float
 
+    def _window_start(self, window_fraction) -> int:
+        """First record index of the last ``window_fraction`` (in (0, 1]) of the record."""
+        f = _scalar("window_fraction", window_fraction, low=0.0, low_open=True)
+        return int(len(self.time_s) * (1.0 - min(f, 1.0)))
+
     @property
     def radius_m(self) -> np.ndarray:
         """Instantaneous whirl radius at each ring (m), shape (nt, n_rings)."""
@@ -66,11 +71,8 @@ class WhirlSimulation:
         window_fraction : float
             Fraction of the record used, in (0, 1] (dimensionless).
         """
-        f = _scalar("window_fraction", window_fraction, low=0.0, low_open=True)
-        n0 = int(len(self.time_s) * (1.0 - min(f, 1.0)))
-        q = self.journal_m[n0:]
+        q = self.journal_m[self._window_start(window_fraction):]
         return 0.25 * ((q.max(axis=0) - q.min(axis=0))).sum(axis=-1)
-
 
     def whirl_rad_s(self, window_fraction: float = 0.2) -> np.ndarray:
         """Mean whirl frequency at the end of the run, per ring (rad/s; > 0 forward).
@@ -83,8 +85,7 @@ class WhirlSimulation:
         window_fraction : float
             Fraction of the record used, in (0, 1] (dimensionless).
         """
-        f = _scalar("window_fraction", window_fraction, low=0.0, low_open=True)
-        n0 = int(len(self.time_s) * (1.0 - min(f, 1.0)))
+        n0 = self._window_start(window_fraction)
         ang = np.unwrap(np.arctan2(self.journal_m[n0:, :, 1], self.journal_m[n0:, :, 0]), axis=0)
         t = self.time_s[n0:] - self.time_s[n0]
         return np.polyfit(t, ang, 1)[0]
