@@ -1,0 +1,289 @@
+"""Self-excited whirl limit cycles by multi-harmonic balance, with Floquet stability.
+
+:mod:`.limitcycle` predicts the subsynchronous whirl of a rotor on bump
+rings with destabilising cross coupling by equivalent linearisation.  On a
+rotor whose identical bearings make several modes marginal at the same
+radius, that prediction cannot say which cycle the rotor settles on.
+:func:`limit_cycles` answers it: every bump is kept nonlinear
+(:func:`.rotor_mhb.rotor_system`), each candidate mode of the prediction is
+followed along its amplitude by autonomous MHB
+(:mod:`foilcoeffs.solvers.rotor_autonomous`) with the cross coupling scaled
+by ``lam``, the cycles of the rotor are the crossings ``lam(A) = 1``, and
+each carries its Floquet multipliers (the phase multiplier +1 removed).  The
+stable, clean ones are the attracting cycles.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from foilcoeffs import HarmonicSettings, ParameterError
+from foilcoeffs import _validate as _v
+from foilcoeffs.solvers.rotor_autonomous import LimitCycle, amplitude_branch, solve_limit_cycle
+
+from . import limitcycle
+from .rotor import BumpRing
+from .rotor_mhb import rotor_system
+from .statespace import SupportedRotor
+
+__all__ = ["WhirlCycle", "WhirlCycles", "limit_cycles", "mode_guess"]
+
+#: Branch grid: from this factor above the smallest ring stick radius (below
+#: it no node slides, the ring is lossless and no cycle exists) ...
+_GRID_LOW = 1.02
+#: ... to this fraction of the smallest lift-off radius (dimensionless).
+_GRID_HIGH = 0.95
+
+#: Two cycles are the same when their whirl frequencies and reference
+#: amplitudes agree to this relative tolerance (Newton converges to 1e-9).
+_SAME_CYCLE_RTOL = 1e-5
+
+
+@dataclass(frozen=True)
+class WhirlCycle:
+    """One whirl limit cycle of the rotor.
+
+    Attributes
+    ----------
+    mode : int
+        Index of the candidate mode (in ``WhirlCycles.candidates_rad_s``) it was followed from.
+    radius_m : dict
+        Per ring name: bump amplitude, the mean of the x and y half peak-to-peak
+        displacements at the ring (m) (as :meth:`.limitcycle.WhirlSimulation.settled_amplitude`).
+    amplitude_m : dict
+        Per DOF name: half peak-to-peak displacement (m).
+    whirl_rad_s : float
+        Fundamental whirl frequency (rad/s).
+    lam : float
+        Factor on the cross coupling (1: the rotor as given).
+    multipliers : ndarray of complex
+        Floquet multipliers without the phase multiplier.
+    phase_multiplier : complex
+        The removed multiplier (theory: exactly +1).
+    stable, attracting : bool
+        Stable: every remaining multiplier within ``1 + STABILITY_MARGIN``;
+        attracting: stable and no flag.
+    converged, lift_off : bool
+    flags : tuple of str
+        See :class:`foilcoeffs.solvers.rotor_autonomous.LimitCycle`.
+    cycle : LimitCycle
+        The solver result (harmonics in ``cycle.result.coefficients``).
+    """
+
+    mode: int
+    radius_m: dict
+    amplitude_m: dict
+    whirl_rad_s: float
+    lam: float
+    multipliers: np.ndarray
+    phase_multiplier: complex
+    stable: bool
+    attracting: bool
+    converged: bool
+    lift_off: bool
+    flags: tuple
+    cycle: LimitCycle
+
+    @property
+    def max_multiplier(self) -> float:
+        """Largest modulus of the remaining multipliers (dimensionless)."""
+        return float(np.abs(self.multipliers).max()) if self.multipliers.size else 0.0
+
+
+@dataclass(frozen=True)
+class WhirlCycles:
+    """Every whirl limit cycle found, with the branches behind them.
+
+    Attributes
+    ----------
+    cycles : tuple of WhirlCycle
+        Sorted by mode, then radius.
+    candidates_rad_s : tuple of float
+        Describing-function frequencies of the modes followed (rad/s).
+    branches : tuple of AutonomousBranch
+        ``lam(A)``, ``w(A)`` per candidate mode.
+    prediction : LimitCyclePrediction
+        The equivalent-linear prediction the guesses came from.
+    message : str
+    """
+
+    cycles: tuple
+    candidates_rad_s: tuple
+    branches: tuple
+    prediction: object
+    message: str
+
+    @property
+    def attracting(self) -> tuple:
+        """The attracting cycles."""
+        return tuple(c for c in self.cycles if c.attracting)
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """One row per cycle: mode, whirl (rad/s), radius per ring (m), lam, max multiplier, flags."""
+        rows = []
+        for c in self.cycles:
+            row = {"mode": c.mode, "whirl_rad_s": c.whirl_rad_s}
+            row.update({f"radius_{k}_m": v for k, v in c.radius_m.items()})
+            row.update({"lam": c.lam, "max_multiplier": c.max_multiplier,
+                        "phase_multiplier": abs(c.phase_multiplier), "stable": c.stable,
+                        "attracting": c.attracting, "converged": c.converged,
+                        "lift_off": c.lift_off, "flags": ", ".join(c.flags)})
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+
+def _rings(rotor):
+    rings = [s for s in rotor.supports if isinstance(s, BumpRing)]
+    if not rings:
+        raise ParameterError("supports: the rotor has no BumpRing, so it has no bump-limited whirl")
+    return rings
+
+
+def mode_guess(rotor: SupportedRotor, whirl_rad_s: float, radius_m: float):
+    """Complex mode shape of the equivalent-linear rotor nearest ``i whirl`` and its reference DOF.
+
+    Parameters
+    ----------
+    rotor : SupportedRotor
+    whirl_rad_s : float
+        Mode frequency (rad/s), > 0.
+    radius_m : float
+        Whirl radius at which the rings are linearised (m), > 0.
+
+    Returns
+    -------
+    phi : ndarray of complex, shape (n,)
+        Displacement part of the eigenvector, scaled so that ``phi[ref] = radius_m``.
+    ref : int
+        The ring x DOF that moves most.
+    """
+    w = _v.scalar("whirl_rad_s", whirl_rad_s, low=0.0, low_open=True, unit="rad/s")
+    r = _v.scalar("radius_m", radius_m, low=0.0, low_open=True, unit="m")
+    c, k = rotor.matrices_at(w / (2 * np.pi), [r])
+    n = rotor.n_dofs
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -np.linalg.solve(rotor.mass, k[0])
+    a[n:, n:] = -np.linalg.solve(rotor.mass, c[0])
+    ev, vec = np.linalg.eig(a)
+    j = int(np.argmin(np.abs(ev - 1j * w)))
+    phi = vec[:n, j]
+    xs = [rotor.dof_index(s.dofs[0]) for s in _rings(rotor)]
+    ref = max(xs, key=lambda i: abs(phi[i]))
+    return r * phi / phi[ref], ref
+
+
+def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 256,
+                 floquet_samples: int = 4096, n_amplitudes: int = 16, prediction=None,
+                 settings: HarmonicSettings | None = None) -> WhirlCycles:
+    """Every whirl limit cycle of a cross-coupled rotor on bump rings, with its stability.
+
+    Parameters
+    ----------
+    rotor : SupportedRotor
+        Rotor on :class:`BumpRing` supports with a destabilising
+        ``cross_stiffness`` (N/m); ``gyroscopic`` is multiplied by
+        ``rotor.speed_rad_s`` (rad/s).
+    harmonics, samples : int
+        MHB harmonics and AFT samples per period (ignored if ``settings``).
+    floquet_samples : int
+        Samples of the history the monodromy matrix is built from, >= ``samples``:
+        the stick/slip switches are placed to a fraction of a sample, and the
+        phase multiplier reaches +1 to ~1e-2 only from about 2048 (4096: every
+        validation cycle at 16 harmonics, see docs/readme/autonomous-hb.md).
+    n_amplitudes : int
+        Points of each amplitude branch, >= 4, spaced geometrically from just
+        above the smallest ring stick radius to just below lift-off.
+    prediction : LimitCyclePrediction, optional
+        From :func:`.limitcycle.predict_limit_cycle` (computed if not given);
+        its marginal modes (or its one whirl) are the candidates followed.
+    settings : HarmonicSettings, optional
+
+    Returns
+    -------
+    WhirlCycles
+        Every crossing ``lam(A) = 1`` of every branch, refined, flagged and with
+        its multipliers; none (and a message saying why) when the prediction
+        has no limit cycle.
+
+    Examples
+    --------
+    >>> from foilcoeffs.adapters import limitcycle
+    >>> out = limit_cycles(limitcycle.validation_rotor(1e6))
+    >>> c = out.attracting[0]
+    >>> round(c.radius_m["A"] * 1e6, 2), round(c.whirl_rad_s)      # um, rad/s
+    (4.03, 1242)
+    """
+    if not isinstance(rotor, SupportedRotor):
+        raise ParameterError(f"rotor must be a SupportedRotor, got {type(rotor).__name__}")
+    kd = rotor.cross_stiffness
+    if kd is None or not np.any(kd):
+        raise ParameterError("rotor.cross_stiffness is None or zero: nothing drives a self-excited "
+                             "whirl (give the destabilising cross coupling, N/m)")
+    rings = _rings(rotor)
+    st = settings or HarmonicSettings(harmonics=_v.integer("harmonics", harmonics, low=1),
+                                      samples=_v.integer("samples", samples, low=4))
+    nf = _v.integer("floquet_samples", floquet_samples, low=st.samples)
+    fst = dataclasses.replace(st, samples=nf)
+    na = _v.integer("n_amplitudes", n_amplitudes, low=4)
+    pred = limitcycle.predict_limit_cycle(rotor) if prediction is None else prediction
+    if pred.status != "limit_cycle":
+        return WhirlCycles((), (), (), pred, f"no candidate mode: {pred.message}")
+    cands = tuple(pred.marginal_whirl_rad_s) or (float(pred.whirl_rad_s),)
+    base = rotor_system(dataclasses.replace(rotor, cross_stiffness=None))
+    lo = _GRID_LOW * min(r.stick_radius_m for r in rings)
+    hi = _GRID_HIGH * min(r.liftoff_radius_m for r in rings)
+    grid = np.geomspace(lo, hi, na)
+    speed = float(rotor.speed_rad_s)
+    cycles, branches = [], []
+    for mode, w in enumerate(cands):
+        phi, ref = mode_guess(rotor, w, pred.radius_m)
+        i0 = int(np.argmin(np.abs(np.log(grid / pred.radius_m))))
+        up = amplitude_branch(base, kd, grid[i0:], phi, w, 1.0, reference_dof=ref, speed=speed,
+                              settings=st)
+        down = amplitude_branch(base, kd, grid[:i0 + 1][::-1], phi, w, 1.0, reference_dof=ref,
+                                speed=speed, settings=st)
+        br = _join(down, up)
+        branches.append(br)
+        for i in br.crossings(1.0):
+            f = (1.0 - br.lam[i]) / (br.lam[i + 1] - br.lam[i])
+            Qg = br.coefficients[i] + f * (br.coefficients[i + 1] - br.coefficients[i])
+            wg = br.omega[i] + f * (br.omega[i + 1] - br.omega[i])
+            lc = solve_limit_cycle(base, kd, Qg, wg, 1.0, reference_dof=ref, speed=speed,
+                                   settings=st, floquet_settings=fst)
+            if any(_same(lc, c.cycle, ref) for c in cycles):
+                continue
+            cycles.append(_summary(rotor, rings, mode, lc))
+    n_att = sum(c.attracting for c in cycles)
+    msg = (f"{len(cycles)} limit cycle(s) from {len(cands)} candidate mode(s); {n_att} attracting"
+           + "".join(f"; mode {c.mode}: {c.whirl_rad_s:.5g} rad/s, "
+                     + ("stable" if c.stable else f"unstable (|mu| = {c.max_multiplier:.3g})")
+                     + (f" [{', '.join(c.flags)}]" if c.flags else "") for c in cycles))
+    return WhirlCycles(tuple(cycles), cands, tuple(branches), pred, msg)
+
+
+def _join(down, up):
+    """One branch in increasing amplitude from a downward and an upward run sharing their start."""
+    cat = lambda a, b: np.concatenate([a[::-1][:-1], b])      # noqa: E731
+    return type(up)(cat(down.amplitude, up.amplitude), cat(down.lam, up.lam),
+                    cat(down.omega, up.omega), cat(down.coefficients, up.coefficients),
+                    cat(down.residual, up.residual), cat(down.converged, up.converged),
+                    up.reference_dof, up.harmonics)
+
+
+def _same(a, b, ref):
+    return (abs(a.omega - b.omega) <= _SAME_CYCLE_RTOL * abs(b.omega)
+            and np.allclose(a.result.amplitude[0], b.result.amplitude[0], rtol=_SAME_CYCLE_RTOL,
+                            atol=_SAME_CYCLE_RTOL * b.result.amplitude[0].max()))
+
+
+def _summary(rotor, rings, mode, lc):
+    amp = lc.result.amplitude[0]
+    radius = {r.name: float(0.5 * sum(amp[rotor.dof_index(d)] for d in r.dofs)) for r in rings}
+    return WhirlCycle(mode, radius, dict(zip(rotor.dof_names, map(float, amp))), lc.omega, lc.lam,
+                      lc.multipliers, lc.phase_multiplier, lc.stable, lc.attracting, lc.converged,
+                      bool(lc.result.lift_off[0].any()), lc.flags, lc)
