@@ -143,6 +143,38 @@ def _rings(rotor):
     return rings
 
 
+def _candidates(rotor, rings, pred):
+    """Whirl frequencies (rad/s) at the predicted radius of every mode that grows while the rings stick.
+
+    The stuck rotor (every ring at half its stick radius) gives the forward
+    modes the cross coupling destabilises; each is made self-consistent at
+    the predicted radius from its own frequency
+    (:func:`.limitcycle.mode_eigenvalues`), and the prediction's marginal
+    modes are added.  (Starting from the prediction's whirl alone misses
+    modes whose supports must be evaluated far from that frequency.)
+    """
+    r0 = 0.5 * min(r.stick_radius_m for r in rings)
+    w0 = float(pred.whirl_rad_s)
+    c, k = rotor.matrices_at(w0 / (2 * np.pi), [r0])
+    n = rotor.n_dofs
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -np.linalg.solve(rotor.mass, k[0])
+    a[n:, n:] = -np.linalg.solve(rotor.mass, c[0])
+    ev = np.linalg.eigvals(a)
+    found = list(pred.marginal_whirl_rad_s) or [w0]
+    for e in ev[(ev.imag > 0) & (ev.real > 0)]:
+        lam = limitcycle.mode_eigenvalues(rotor, pred.radius_m, omega_guess_rad_s=float(e.imag))
+        lam = lam[np.isfinite(lam)]
+        if lam.size:
+            found.append(float(lam[np.argmin(np.abs(lam.imag - e.imag))].imag))
+    out = []
+    for w in sorted(found):
+        if all(abs(w - f) > _SAME_CYCLE_RTOL * f for f in out):
+            out.append(w)
+    return tuple(out)
+
+
 def mode_guess(rotor: SupportedRotor, whirl_rad_s: float, radius_m: float):
     """Complex mode shape of the equivalent-linear rotor nearest ``i whirl`` and its reference DOF.
 
@@ -233,7 +265,7 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
     pred = limitcycle.predict_limit_cycle(rotor) if prediction is None else prediction
     if pred.status != "limit_cycle":
         return WhirlCycles((), (), (), pred, f"no candidate mode: {pred.message}")
-    cands = tuple(pred.marginal_whirl_rad_s) or (float(pred.whirl_rad_s),)
+    cands = _candidates(rotor, rings, pred)
     base = rotor_system(dataclasses.replace(rotor, cross_stiffness=None))
     lo = _GRID_LOW * min(r.stick_radius_m for r in rings)
     hi = _GRID_HIGH * min(r.liftoff_radius_m for r in rings)
