@@ -59,6 +59,7 @@ from .solvers.rotor_hb import RotorHBResult, solve_rotor
 from .solvers.rotor_continuation import RotorSweep, rotor_arclength, rotor_sweep
 from .solvers.floquet import FloquetResult, floquet_multipliers
 from .solvers.rotor_timeint import integrate_rotor
+from .solvers.rotor_autonomous import AutonomousBranch, LimitCycle, amplitude_branch, solve_limit_cycle
 from .tables.grid import TableGrid
 from .tables.build import build_table, cross_check
 from .tables.table import CoefficientTable, read_table
@@ -80,6 +81,7 @@ __all__ = [
     "time_response", "steady_state", "sine_sweep", "sweep_envelope", "stuck_periodic_state",
     "RotorBump", "RotorSystem", "Excitation", "RotorHBResult", "solve_rotor", "RotorSweep",
     "rotor_sweep", "rotor_arclength", "FloquetResult", "floquet_multipliers", "integrate_rotor",
+    "AutonomousBranch", "LimitCycle", "amplitude_branch", "solve_limit_cycle",
     "BumpModel", "CoulombModel", "NOMINAL_MASS_KG", "loading_unloading_path", "trace_loop",
     "eq10_damping", "eq10_damping_printed", "energy_coefficients", "force_driven_coefficients",
     "liftoff_amplitude", "loop_corners", "loop_energy", "stick_amplitude",

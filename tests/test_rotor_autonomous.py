@@ -185,8 +185,18 @@ def test_flexible_rotor_time_simulation_settles_on_an_attracting_cycle(flexible)
 
 
 def _radius(last, rotor, dofs):
+    """Mean orbit radius (m) of a record ``last`` (nt, n) at the (x, y) DOFs ``dofs``."""
     i, j = (rotor.dof_names.index(d) for d in dofs)
     return float(np.hypot(last[:, i], last[:, j]).mean())
+
+
+def _hb_radius(cycle, rotor, dofs, nt=512):
+    """The same mean radius (m) of an MHB cycle, synthesised from its harmonics."""
+    Q = cycle.cycle.result.coefficients[0]
+    t = 2 * np.pi * np.arange(nt) / nt
+    k = np.arange(1, (Q.shape[1] - 1) // 2 + 1)
+    q = Q[:, :1] + Q[:, 1::2] @ np.cos(np.outer(k, t)) + Q[:, 2::2] @ np.sin(np.outer(k, t))
+    return _radius(q.T, rotor, dofs)
 
 
 @pytest.mark.slow
@@ -216,16 +226,18 @@ def test_time_integration_confirms_which_cycles_attract(flexible):
                            last[:, rotor.dof_names.index("B_x")])[0, 1]
         ends.append((ra_, rb_, corr, ti.amplitude[p, dx]))
     # 0: the in-phase cycle shakes off an out-of-phase admixture.
-    np.testing.assert_allclose(ends[0][:2], sym.radius_m["A"], rtol=RETURN_RTOL)
+    r_sym, r_anti = (_hb_radius(c, rotor, ("A_x", "A_y")) for c in (sym, anti))
+    np.testing.assert_allclose(ends[0][:2], r_sym, rtol=RETURN_RTOL)
     assert ends[0][2] > 0.99
     np.testing.assert_allclose(ends[0][3], sym.amplitude_m["disk_x"], rtol=0,
                                atol=RETURN_RTOL * sym.radius_m["A"])
     # 1: the out-of-phase cycle shakes off an in-phase admixture.
-    np.testing.assert_allclose(ends[1][:2], anti.radius_m["A"], rtol=RETURN_RTOL)
+    np.testing.assert_allclose(ends[1][:2], r_anti, rtol=RETURN_RTOL)
     assert ends[1][2] < -0.99 and ends[1][3] < 1e-3 * anti.radius_m["A"]
     # 2: the disk-mode cycle is left (for the in-phase journal cycle).
     assert ends[2][3] < LEFT_FRACTION * disk.amplitude_m["disk_x"]
-    np.testing.assert_allclose(ends[2][:2], sym.radius_m["A"], rtol=RETURN_RTOL)
+    np.testing.assert_allclose(ends[2][:2], r_sym, rtol=RETURN_RTOL)
+    print("TI ends (radius A, radius B, corr A_x/B_x, disk amp):", ends, "MHB", r_sym, r_anti)
 
 
 def test_phase_multiplier_converges_to_one():

@@ -435,6 +435,23 @@ def solve_limit_cycle(system: RotorSystem, destabilising, initial, omega, lam: f
         Flagged ``"not converged"``, ``"collapsed"`` (reference amplitude
         below :data:`COLLAPSE_RATIO` of the start), ``"lift-off"`` or
         ``"no phase multiplier"`` where so.
+
+    Examples
+    --------
+    A rigid rotor (15 kg) on two 4-bump rings (one pair of DOFs, eight
+    bumps), cross coupling 1 MN/m per bearing, started from a circular whirl:
+
+    >>> import numpy as np
+    >>> from foilcoeffs import BumpModel, RotorBump, RotorSystem
+    >>> mdl = BumpModel.swanson2006()
+    >>> x0 = 2 * 100.0 / (mdl.loading_stiffness + mdl.unloading_stiffness)   # 100 N preload
+    >>> bumps = [RotorBump((0, 1), a, mdl, x0) for a in np.tile(np.arange(4) * np.pi / 2, 2)]
+    >>> system = RotorSystem(15.0 * np.eye(2), np.zeros((2, 2)), np.zeros((2, 2)), bumps)
+    >>> kd = np.array([[0.0, 2e6], [-2e6, 0.0]])                # two bearings, N/m
+    >>> guess = np.zeros((2, 9)); guess[0, 1] = guess[1, 2] = 4e-6
+    >>> lc = solve_limit_cycle(system, kd, guess, 1240.0)
+    >>> round(lc.omega), round(float(lc.result.amplitude[0, 0]) * 1e6, 2), lc.stable
+    (1242, 4.03, True)
     """
     kd, ref, s = _check_system(system, destabilising, reference_dof, speed)
     w0 = _v.scalar("omega", omega, low=0.0, low_open=True, unit="rad/s")
