@@ -3,7 +3,8 @@
 Writes the rotor and describing-function figures: the 1-DOF resonance check
 (linearised against MHB), the limit-cycle growth rate and simulated orbit,
 the describing-function Nyquist plot, the rotor unbalance response by
-rotor-level MHB beside linearisation and time integration, and, when ROSS is
+rotor-level MHB beside linearisation and time integration, the whirl limit
+cycles by autonomous MHB with their stability, and, when ROSS is
 installed, a rotor unbalance response.
 """
 
@@ -17,10 +18,11 @@ __all__ = ["write_figures"]
 def write_figures(directory) -> list:
     """Write every adapter figure (PNG) into ``directory``; returns the paths."""
     os.makedirs(directory, exist_ok=True)
-    from . import describing_figures, rotor_mhb_figures, ss_figures
+    from . import describing_figures, rotor_mhb_figures, ss_figures, whirl_hb_figures
     paths = list(ss_figures.write_figures(directory))
     paths += list(describing_figures.write_figures(directory))
     paths += list(rotor_mhb_figures.write_figures(directory))
+    paths += list(whirl_hb_figures.write_figures(directory))
     from . import _ross_checks, ross_figures
     try:
         _ross_checks._ross()

@@ -166,8 +166,8 @@ def _candidates(rotor, rings, pred):
     for e in ev[(ev.imag > 0) & (ev.real > 0)]:
         lam = limitcycle.mode_eigenvalues(rotor, pred.radius_m, omega_guess_rad_s=float(e.imag))
         lam = lam[np.isfinite(lam)]
-        if lam.size:
-            found.append(float(lam[np.argmin(np.abs(lam.imag - e.imag))].imag))
+        if lam.size:        # nearest in the complex plane: keeps the backward twin out
+            found.append(float(lam[np.argmin(np.abs(lam - e))].imag))
     out = []
     for w in sorted(found):
         if all(abs(w - f) > _SAME_CYCLE_RTOL * f for f in out):
