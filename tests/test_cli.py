@@ -88,7 +88,7 @@ def test_missing_matplotlib_hint_suits_a_source_install(monkeypatch, capsys, tmp
 
 def test_skipped_ross_figure_is_reported(monkeypatch, capsys, tmp_path):
     from foilcoeffs.adapters import (_ross_checks, describing_figures, figures, rotor_mhb_figures,
-                                     ss_figures)
+                                     ss_figures, whirl_hb_figures)
 
     def no_ross():
         raise ImportError("No module named 'ross'")
@@ -97,5 +97,6 @@ def test_skipped_ross_figure_is_reported(monkeypatch, capsys, tmp_path):
     monkeypatch.setattr(ss_figures, "write_figures", lambda d: [])
     monkeypatch.setattr(describing_figures, "write_figures", lambda d: [])
     monkeypatch.setattr(rotor_mhb_figures, "write_figures", lambda d: [])
+    monkeypatch.setattr(whirl_hb_figures, "write_figures", lambda d: [])
     assert figures.write_figures(tmp_path) == []
     assert "skipped the ROSS rotor figure: ROSS is not installed" in capsys.readouterr().err

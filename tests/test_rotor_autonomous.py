@@ -37,9 +37,9 @@ HB_TI_RADIUS_RTOL = 1e-3
 #: Whirl frequency, MHB vs simulation (orbit-angle slope over 0.12 s): measured <= 0.01 %.
 HB_TI_WHIRL_RTOL = 3e-4
 
-#: Flexible rotor at 96 steps per period of its highest stuck mode (coarser
-#: than the rigid case: six DOFs, a 1 s run): measured 0.08 %.
-FLEX_TI_RADIUS_RTOL = 3e-3
+#: Flexible rotor at 96 steps per period of its highest stuck mode (~130
+#: per period of the 3402 rad/s cycle, as in the rigid case): measured 0.015 %.
+FLEX_TI_RADIUS_RTOL = 1e-3
 
 #: One-harmonic lam(A) vs the loop-energy balance: the AFT samples the
 #: non-smooth loop at 256 points per period (measured <= 5e-5; 5e-6 at 1024).
@@ -291,9 +291,10 @@ def test_non_convergence_and_collapse_are_flagged():
     Q0[0, 1], Q0[1, 2] = 4e-6, 4e-6
     lc = ra.solve_limit_cycle(base, kd, Q0, 1500.0, settings=st)
     assert "not converged" in lc.flags and not lc.converged and not lc.attracting
-    # No cross coupling and below the stick radius: no cycle exists, the solve collapses or fails.
-    lc = ra.solve_limit_cycle(base, 0.0 * kd, 0.5 * Q0, 1240.0)
-    assert lc.flags and not lc.attracting
+    # No cross coupling: no cycle exists; Newton reaches the static point and says so.
+    lc = ra.solve_limit_cycle(base, 0.0 * kd, 2.0 * Q0, 1240.0)
+    assert lc.result.converged[0] and lc.result.amplitude[0, 0] < 1e-12
+    assert "collapsed" in lc.flags and not lc.converged and not lc.attracting
 
 
 def test_bad_inputs_name_the_field():
@@ -318,3 +319,11 @@ def test_bad_inputs_name_the_field():
         whirl_hb.limit_cycles(rotor, floquet_samples=64)
     with pytest.raises(ParameterError, match="rotor must be a SupportedRotor"):
         whirl_hb.limit_cycles(base)
+
+
+def test_readme_example_and_figure(flexible, tmp_path):
+    rotor, out = flexible
+    assert [round(c.whirl_rad_s) for c in out.attracting] == [3402, 4714]
+    from foilcoeffs.adapters import whirl_hb_figures
+    p = whirl_hb_figures.plot_whirl_branches(tmp_path / "w.png", rotor, out)
+    assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
