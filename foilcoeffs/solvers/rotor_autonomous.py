@@ -236,7 +236,8 @@ class LimitCycle:
     flags : tuple of str
         Everything that makes the cycle doubtful: ``"not converged"``,
         ``"collapsed"`` (amplitude shrank towards the static point),
-        ``"lift-off"``, ``"no phase multiplier"``; empty when clean.
+        ``"all stuck"`` (no bump slides), ``"lift-off"``, ``"no phase
+        multiplier"``; empty when clean.
     message : str
     """
 
@@ -433,7 +434,9 @@ def solve_limit_cycle(system: RotorSystem, destabilising, initial, omega, lam: f
     -------
     LimitCycle
         Flagged ``"not converged"``, ``"collapsed"`` (reference amplitude
-        below :data:`COLLAPSE_RATIO` of the start), ``"lift-off"`` or
+        below :data:`COLLAPSE_RATIO` of the start), ``"all stuck"`` (no node
+        slides: a neutral linear oscillation of the stuck structure, one of a
+        continuum, not a friction-limited cycle), ``"lift-off"`` or
         ``"no phase multiplier"`` where so.
 
     Examples
@@ -492,6 +495,8 @@ def solve_limit_cycle(system: RotorSystem, destabilising, initial, omega, lam: f
         flags.append("not converged")
     if abs(Q[0, ref, 1]) < COLLAPSE_RATIO * a0:
         flags.append("collapsed")
+    if hb.stuck[0].all() and "collapsed" not in flags:
+        flags.append("all stuck")
     if hb.lift_off[0].any():
         flags.append("lift-off")
     mults, pm, stable = np.array([], dtype=complex), complex(np.nan), False
