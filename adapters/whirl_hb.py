@@ -271,7 +271,7 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
     hi = _GRID_HIGH * min(r.liftoff_radius_m for r in rings)
     grid = np.geomspace(lo, hi, na)
     speed = float(rotor.speed_rad_s)
-    cycles, branches = [], []
+    cycles, branches, notes = [], [], []
     for mode, w in enumerate(cands):
         phi, ref = mode_guess(rotor, w, pred.radius_m)
         i0 = int(np.argmin(np.abs(np.log(grid / pred.radius_m))))
@@ -281,6 +281,12 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
                                 speed=speed, settings=st)
         br = _join(down, up)
         branches.append(br)
+        if not br.converged.all():
+            notes.append(f"mode {mode} ({w:.5g} rad/s): {int((~br.converged).sum())} of "
+                         f"{br.converged.size} branch points did not converge")
+        if not br.crossings(1.0):
+            notes.append(f"mode {mode} ({w:.5g} rad/s): lam(A) does not cross 1 on the grid "
+                         f"{lo:.3g} to {hi:.3g} m")
         for i in br.crossings(1.0):
             f = (1.0 - br.lam[i]) / (br.lam[i + 1] - br.lam[i])
             Qg = br.coefficients[i] + f * (br.coefficients[i + 1] - br.coefficients[i])
@@ -294,7 +300,8 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
     msg = (f"{len(cycles)} limit cycle(s) from {len(cands)} candidate mode(s); {n_att} attracting"
            + "".join(f"; mode {c.mode}: {c.whirl_rad_s:.5g} rad/s, "
                      + ("stable" if c.stable else f"unstable (|mu| = {c.max_multiplier:.3g})")
-                     + (f" [{', '.join(c.flags)}]" if c.flags else "") for c in cycles))
+                     + (f" [{', '.join(c.flags)}]" if c.flags else "") for c in cycles)
+           + "".join(f"; {t}" for t in notes))
     return WhirlCycles(tuple(cycles), cands, tuple(branches), pred, msg)
 
 
@@ -304,7 +311,8 @@ def _join(down, up):
     return type(up)(cat(down.amplitude, up.amplitude), cat(down.lam, up.lam),
                     cat(down.omega, up.omega), cat(down.coefficients, up.coefficients),
                     cat(down.residual, up.residual), cat(down.converged, up.converged),
-                    up.reference_dof, up.harmonics)
+                    up.reference_dof, up.harmonics, cat(down.lift_off, up.lift_off),
+                    cat(down.stuck, up.stuck))
 
 
 def _same(a, b, ref):

@@ -300,6 +300,18 @@ def test_non_convergence_and_collapse_are_flagged():
         assert not lc.attracting
 
 
+def test_branch_flags_lift_off():
+    rotor = limitcycle.validation_rotor(1.0e6)
+    ring = rotor.supports[0]
+    A = ring.liftoff_radius_m * np.array([0.8, 0.9, 1.1, 1.2])
+    br = ra.amplitude_branch(_base(rotor), rotor.cross_stiffness, A, np.array([1.0, -1.0j]), 510.0,
+                             lam=0.5)
+    assert br.converged.all()
+    # A circular orbit of radius A lifts the bumps off once A exceeds their preload deflection.
+    np.testing.assert_array_equal(br.lift_off.any(axis=1), A > ring.liftoff_radius_m)
+    assert not br.stuck.any()
+
+
 def test_bad_inputs_name_the_field():
     rotor = limitcycle.validation_rotor(1.0e6)
     base, kd = _base(rotor), rotor.cross_stiffness

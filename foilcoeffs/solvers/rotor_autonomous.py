@@ -196,6 +196,10 @@ class AutonomousBranch:
     converged : ndarray of bool, shape (P,)
     reference_dof : int
     harmonics : int
+    lift_off : ndarray of bool, shape (P, nb)
+        The bump loses contact somewhere in the period.
+    stuck : ndarray of bool, shape (P, nb)
+        The bump's friction node never slides.
     """
 
     amplitude: np.ndarray
@@ -206,6 +210,8 @@ class AutonomousBranch:
     converged: np.ndarray
     reference_dof: int
     harmonics: int
+    lift_off: np.ndarray = None
+    stuck: np.ndarray = None
 
     def crossings(self, level: float = 1.0) -> list:
         """Indices ``i`` with converged points ``i, i+1`` and ``lam - level`` changing sign between them."""
@@ -380,7 +386,9 @@ def amplitude_branch(system: RotorSystem, destabilising, amplitudes, initial, om
         if res[0] <= settings.tolerance and w[0] > 0:
             hist.append((a, Q[0], w[0], lm[0]))
     conv = (out_r <= settings.tolerance) & (out_w > 0)
-    return AutonomousBranch(A, out_l, out_w, out_Q, out_r, conv, ref, h)
+    hb = _summaries(system, out_Q, np.abs(out_w), np.full(A.size, s), out_r,
+                    np.zeros(A.size, dtype=int), settings)
+    return AutonomousBranch(A, out_l, out_w, out_Q, out_r, conv, ref, h, hb.lift_off, hb.stuck)
 
 
 def _initial_harmonics(initial, n, m):
