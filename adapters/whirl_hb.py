@@ -143,18 +143,19 @@ def _rings(rotor):
     return rings
 
 
-def _candidates(rotor, rings, pred):
-    """Whirl frequencies (rad/s) at the predicted radius of every mode that grows while the rings stick.
+def _candidates(rotor, rings, pred, radius):
+    """Whirl frequencies (rad/s) at ``radius`` (m) of every mode that grows while the rings stick.
 
     The stuck rotor (every ring at half its stick radius) gives the forward
     modes the cross coupling destabilises; each is made self-consistent at
-    the predicted radius from its own frequency
-    (:func:`.limitcycle.mode_eigenvalues`), and the prediction's marginal
-    modes are added.  (Starting from the prediction's whirl alone misses
-    modes whose supports must be evaluated far from that frequency.)
+    ``radius`` from its own frequency (:func:`.limitcycle.mode_eigenvalues`),
+    and the prediction's marginal modes are added.  (Starting from the
+    prediction's whirl alone misses modes whose supports must be evaluated
+    far from that frequency.)
     """
     r0 = 0.5 * min(r.stick_radius_m for r in rings)
-    w0 = float(pred.whirl_rad_s)
+    # A stuck ring has no loop, so its coefficients do not depend on the frequency used here.
+    w0 = float(pred.whirl_rad_s) if np.isfinite(pred.whirl_rad_s) else 1000.0
     c, k = rotor.matrices_at(w0 / (2 * np.pi), [r0])
     n = rotor.n_dofs
     a = np.zeros((2 * n, 2 * n))
@@ -162,9 +163,11 @@ def _candidates(rotor, rings, pred):
     a[n:, :n] = -np.linalg.solve(rotor.mass, k[0])
     a[n:, n:] = -np.linalg.solve(rotor.mass, c[0])
     ev = np.linalg.eigvals(a)
-    found = list(pred.marginal_whirl_rad_s) or [w0]
+    found = list(pred.marginal_whirl_rad_s)
+    if pred.status == "limit_cycle" and not found:
+        found.append(float(pred.whirl_rad_s))
     for e in ev[(ev.imag > 0) & (ev.real > 0)]:
-        lam = limitcycle.mode_eigenvalues(rotor, pred.radius_m, omega_guess_rad_s=float(e.imag))
+        lam = limitcycle.mode_eigenvalues(rotor, radius, omega_guess_rad_s=float(e.imag))
         lam = lam[np.isfinite(lam)]
         if lam.size:        # nearest in the complex plane: keeps the backward twin out
             found.append(float(lam[np.argmin(np.abs(lam - e))].imag))
@@ -231,16 +234,17 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
         Points of each amplitude branch, >= 4, spaced geometrically from just
         above the smallest ring stick radius to just below lift-off.
     prediction : LimitCyclePrediction, optional
-        From :func:`.limitcycle.predict_limit_cycle` (computed if not given);
-        its marginal modes (or its one whirl) are the candidates followed.
+        From :func:`.limitcycle.predict_limit_cycle` (computed if not given):
+        its radius is where the branches start, its marginal modes join the
+        candidates (every mode that grows while the rings stick).
     settings : HarmonicSettings, optional
 
     Returns
     -------
     WhirlCycles
         Every crossing ``lam(A) = 1`` of every branch, refined, flagged and with
-        its multipliers; none (and a message saying why) when the prediction
-        has no limit cycle.
+        its multipliers; the message names every branch without a crossing
+        (with its range of ``lam``) and says why when no mode grows at all.
 
     Examples
     --------
@@ -263,18 +267,21 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
     fst = dataclasses.replace(st, samples=nf)
     na = _v.integer("n_amplitudes", n_amplitudes, low=4)
     pred = limitcycle.predict_limit_cycle(rotor) if prediction is None else prediction
-    if pred.status != "limit_cycle":
-        return WhirlCycles((), (), (), pred, f"no candidate mode: {pred.message}")
-    cands = _candidates(rotor, rings, pred)
-    base = rotor_system(dataclasses.replace(rotor, cross_stiffness=None))
     lo = _GRID_LOW * min(r.stick_radius_m for r in rings)
     hi = _GRID_HIGH * min(r.liftoff_radius_m for r in rings)
     grid = np.geomspace(lo, hi, na)
+    # Branches start at the predicted radius, or (no prediction) just above the stick radius.
+    r_start = float(pred.radius_m) if pred.status == "limit_cycle" else float(grid[1])
+    cands = _candidates(rotor, rings, pred, r_start)
+    if not cands:
+        return WhirlCycles((), (), (), pred, "no candidate mode: no mode grows while the rings "
+                           f"stick (prediction: {pred.message})")
+    base = rotor_system(dataclasses.replace(rotor, cross_stiffness=None))
     speed = float(rotor.speed_rad_s)
     cycles, branches, notes = [], [], []
     for mode, w in enumerate(cands):
-        phi, ref = mode_guess(rotor, w, pred.radius_m)
-        i0 = int(np.argmin(np.abs(np.log(grid / pred.radius_m))))
+        phi, ref = mode_guess(rotor, w, r_start)
+        i0 = int(np.argmin(np.abs(np.log(grid / r_start))))
         up = amplitude_branch(base, kd, grid[i0:], phi, w, 1.0, reference_dof=ref, speed=speed,
                               settings=st)
         down = amplitude_branch(base, kd, grid[:i0 + 1][::-1], phi, w, 1.0, reference_dof=ref,
@@ -285,8 +292,12 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
             notes.append(f"mode {mode} ({w:.5g} rad/s): {int((~br.converged).sum())} of "
                          f"{br.converged.size} branch points did not converge")
         if not br.crossings(1.0):
+            lm = br.lam[br.converged]
+            span = f"{lm.min():.3g} to {lm.max():.3g}" if lm.size else "nowhere converged"
             notes.append(f"mode {mode} ({w:.5g} rad/s): lam(A) does not cross 1 on the grid "
-                         f"{lo:.3g} to {hi:.3g} m")
+                         f"{lo:.3g} to {hi:.3g} m (lam from {span}"
+                         + ("; the cross coupling beats the bump damping at every amplitude"
+                            if lm.size and lm.max() < 1.0 else "") + ")")
         for i in br.crossings(1.0):
             f = (1.0 - br.lam[i]) / (br.lam[i + 1] - br.lam[i])
             Qg = br.coefficients[i] + f * (br.coefficients[i + 1] - br.coefficients[i])

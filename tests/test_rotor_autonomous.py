@@ -300,6 +300,25 @@ def test_non_convergence_and_collapse_are_flagged():
         assert not lc.attracting
 
 
+def test_no_cycle_cases_are_reported():
+    # 5 MN/m beats the ring's loop damping at every amplitude: the DF says the whirl grows
+    # to lift-off; the MHB branch agrees (lam(A) < 1 everywhere).  The cross coupling that
+    # sustains a cycle of amplitude A, lam(A) k_xy, does not depend on the k_xy given.
+    strong = whirl_hb.limit_cycles(limitcycle.validation_rotor(5.0e6), floquet_samples=256)
+    weak = whirl_hb.limit_cycles(limitcycle.validation_rotor(1.0e6), floquet_samples=256)
+    assert strong.cycles == () and "beats the bump damping at every amplitude" in strong.message
+    (bs,), bw = strong.branches, weak.branches[0]
+    np.testing.assert_allclose(bs.amplitude, bw.amplitude)
+    np.testing.assert_allclose(bs.lam * 5.0e6, bw.lam * 1.0e6, rtol=1e-6)
+    # No mode grows while the rings stick: nothing to follow, and the message says so.
+    from foilcoeffs.adapters.statespace import Support
+    rotor = limitcycle.validation_rotor(1.0e5)
+    damped = dataclasses.replace(rotor, supports=rotor.supports + (
+        Support.fixed(("x", "y"), 0.0, 2000.0, name="damper"),))
+    out = whirl_hb.limit_cycles(damped)
+    assert out.cycles == () and "no mode grows while the rings stick" in out.message
+
+
 def test_branch_flags_lift_off():
     rotor = limitcycle.validation_rotor(1.0e6)
     ring = rotor.supports[0]
