@@ -228,8 +228,8 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
     floquet_samples : int
         Samples of the history the monodromy matrix is built from, >= ``samples``:
         the stick/slip switches are placed to a fraction of a sample, and the
-        phase multiplier reaches +1 to ~1e-2 only from about 2048 (4096: every
-        validation cycle at 16 harmonics, see docs/readme/autonomous-hb.md).
+        phase multiplier comes within ~1e-2 of +1 only from about 2048-4096
+        (measured on the validation rotors, see docs/readme/autonomous-hb.md).
     n_amplitudes : int
         Points of each amplitude branch, >= 4, spaced geometrically from just
         above the smallest ring stick radius to just below lift-off.
