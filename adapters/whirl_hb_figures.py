@@ -18,6 +18,7 @@ from . import limitcycle, whirl_hb
 
 __all__ = ["write_figures", "plot_whirl_branches"]
 
+#: Mode names of the default figure's rotor (candidates sorted by frequency).
 _NAMES = {0: "disk mode", 1: "journals out of phase", 2: "journals in phase"}
 
 
@@ -36,13 +37,14 @@ def plot_whirl_branches(path, rotor=None, cycles=None):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    names = _NAMES if rotor is None else {}
     rotor = rotor or limitcycle.validation_rotor(1.0e6, shaft_stiffness_n_per_m=2.0e7,
                                                  journal_mass_kg=1.0)
     out = cycles or whirl_hb.limit_cycles(rotor)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4.2))
     for i, br in enumerate(out.branches):
         ok = br.converged
-        label = _NAMES.get(i, f"mode {i}") if len(out.branches) == 3 else f"mode {i}"
+        label = names.get(i, f"mode {i}") + f" ({out.candidates_rad_s[i]:.0f} rad/s)"
         ln, = a1.semilogx(br.amplitude[ok] * 1e6, br.lam[ok], "-", label=label)
         a2.semilogx(br.amplitude[ok] * 1e6, br.omega[ok], "-", color=ln.get_color())
         for c in out.cycles:
@@ -63,7 +65,8 @@ def plot_whirl_branches(path, rotor=None, cycles=None):
     a1.legend(loc="upper right", fontsize=8)
     for a in (a1, a2):
         a.grid(True, which="both", alpha=0.3)
-    fig.suptitle("Flexible Jeffcott rotor on two 4-bump rings, k_xy = 1 MN/m: 8-harmonic MHB")
+    fig.suptitle("Flexible Jeffcott rotor on two 4-bump rings, k_xy = 1 MN/m: 8-harmonic MHB"
+                 if names else f"{rotor.name}: autonomous MHB")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
