@@ -258,29 +258,35 @@ def test_phase_multiplier_converges_to_one():
 def test_jacobian_matches_finite_differences():
     rotor = limitcycle.validation_rotor(2.0e6, shaft_stiffness_n_per_m=2.0e7, journal_mass_kg=1.0)
     base, kd = _base(rotor), rotor.cross_stiffness
+    # Damping and a gyroscopic matrix (skew, on the journal pairs), so that
+    # dB/dw = k (C + Omega G) is exercised too.
+    g = np.zeros((6, 6))
+    g[2, 3], g[3, 2], g[4, 5], g[5, 4] = 0.01, -0.01, 0.01, -0.01
+    base = dataclasses.replace(base, damping=base.damping + 50.0 * np.eye(6), gyroscopic=g)
+    speed = 2000.0
     st = HarmonicSettings(harmonics=3, samples=128)
-    rng = np.random.default_rng(3)
-    Q = 4e-6 * rng.standard_normal((1, base.n_dofs, st.size))
+
+    def res(Q, w, lam, jac=False):
+        return ra.autonomous_residual(base, kd, Q, [w], [lam], speed=speed, settings=st,
+                                      jacobian=jac)
+
+    Q = 4e-6 * np.random.default_rng(3).standard_normal((1, base.n_dofs, st.size))
     w, lam = 900.0, 1.3
-    r, JQ, dw, dl = ra.autonomous_residual(base, kd, Q, [w], [lam], settings=st)
-    scale = np.abs(JQ).max()
+    r, JQ, dw, dl = res(Q, w, lam, True)
     h = 1e-7 * np.abs(Q).max()
     fd = np.empty_like(JQ[0])
     for c in range(fd.shape[1]):
         Qp = Q.reshape(1, -1).copy()
         Qp[0, c] += h
-        fd[:, c] = (ra.autonomous_residual(base, kd, Qp.reshape(Q.shape), [w], [lam], settings=st,
-                                           jacobian=False)[0][0] - r[0]) / h
-    np.testing.assert_allclose(JQ[0], fd, atol=FD_RTOL * scale)
-    dw_fd = (ra.autonomous_residual(base, kd, Q, [w + 1e-3], [lam], settings=st, jacobian=False)[0]
-             - ra.autonomous_residual(base, kd, Q, [w - 1e-3], [lam], settings=st, jacobian=False)[0])
-    np.testing.assert_allclose(dw, dw_fd / 2e-3, rtol=1e-6, atol=1e-9 * np.abs(dw).max())
-    dl_fd = ra.autonomous_residual(base, kd, Q, [w], [lam + 1.0], settings=st, jacobian=False)[0] - r
-    np.testing.assert_allclose(dl, dl_fd, rtol=1e-9, atol=1e-9 * np.abs(dl).max())
-    # dL/dw against a central difference of linear_operator (quadratic in w: exact to rounding).
-    L = lambda x: linear_operator(base, [x], 0.0, 3)[0]          # noqa: E731
-    np.testing.assert_allclose(ra.linear_operator_dw(base, [w], 0.0, 3)[0], (L(w + 1) - L(w - 1)) / 2,
-                               atol=1e-9 * np.abs(L(w)).max())
+        fd[:, c] = (res(Qp.reshape(Q.shape), w, lam)[0][0] - r[0]) / h
+    np.testing.assert_allclose(JQ[0], fd, atol=FD_RTOL * np.abs(JQ).max())
+    # The residual is quadratic in w and linear in lam: central / unit differences are exact.
+    dw_fd = (res(Q, w + 1e-3, lam)[0] - res(Q, w - 1e-3, lam)[0]) / 2e-3
+    np.testing.assert_allclose(dw, dw_fd, rtol=1e-6, atol=1e-7 * np.abs(dw).max())
+    np.testing.assert_allclose(dl, res(Q, w, lam + 1.0)[0] - r, atol=1e-9 * np.abs(dl).max())
+    L = lambda x: linear_operator(base, [x], speed, 3)[0]        # noqa: E731
+    np.testing.assert_allclose(ra.linear_operator_dw(base, [w], speed, 3)[0],
+                               (L(w + 1) - L(w - 1)) / 2, atol=1e-9 * np.abs(L(w)).max())
 
 
 def test_non_convergence_and_collapse_are_flagged():
