@@ -240,6 +240,41 @@ def test_time_integration_confirms_which_cycles_attract(flexible):
     print("TI ends (radius A, radius B, corr A_x/B_x, disk amp):", ends, "MHB", r_sym, r_anti)
 
 
+def _gyroscopic_rotor(speed):
+    """Rigid rotor with tilt (15 kg, It = 0.06, Ip = 0.04 kg m^2, span 0.2 m) in journal
+    coordinates (A_x, A_y, B_x, B_y) on two 4-bump rings, k_xy = 1 MN/m per bearing."""
+    from foilcoeffs.adapters.rotor import BumpRing
+    from foilcoeffs.adapters.statespace import SupportedRotor, cross_coupling
+    m, it, ip, span = 15.0, 0.06, 0.04, 0.2
+    gc = np.zeros((4, 4))
+    gc[2, 3], gc[3, 2] = ip, -ip
+    # (A_x, A_y, B_x, B_y) -> (x, y, tilt about x, tilt about y)
+    t = np.array([[0.5, 0, 0.5, 0], [0, 0.5, 0, 0.5], [0, -1 / span, 0, 1 / span],
+                  [1 / span, 0, -1 / span, 0]])
+    names = ("A_x", "A_y", "B_x", "B_y")
+    rings = tuple(BumpRing((f"{b}_x", f"{b}_y"), MODEL, 100.0, name=b) for b in "AB")
+    kxy = cross_coupling(names, [("A_x", "A_y"), ("B_x", "B_y")], 1.0e6)
+    return SupportedRotor(t.T @ np.diag([m, m, it, it]) @ t, np.zeros((4, 4)), np.zeros((4, 4)),
+                          rings, t.T @ gc @ t, speed, kxy, names, "tilting")
+
+
+@pytest.mark.slow
+def test_gyroscopic_rotor_cycle_matches_time_simulation():
+    """The gyroscopic matrix times rotor.speed_rad_s enters the MHB: the forward conical
+    cycle whirls at 3205 rad/s at 3000 rad/s speed (1964 rad/s at rest), as simulated."""
+    rotor = _gyroscopic_rotor(3000.0)
+    out = whirl_hb.limit_cycles(rotor, floquet_samples=1024)
+    att = sorted(out.attracting, key=lambda c: c.whirl_rad_s)
+    assert len(att) == 2                      # cylindrical and conical: both attract
+    conical = att[1]
+    assert conical.whirl_rad_s == pytest.approx(3204.9, abs=0.5)
+    sim = limitcycle.simulate_whirl(rotor, 0.6, initial_radius_m=0.5 * rotor.supports[0].stick_radius_m,
+                                    steps_per_period=96)
+    np.testing.assert_allclose(sim.settled_amplitude(0.2), conical.radius_m["A"],
+                               rtol=HB_TI_RADIUS_RTOL)
+    np.testing.assert_allclose(sim.whirl_rad_s(0.2), conical.whirl_rad_s, rtol=HB_TI_WHIRL_RTOL)
+
+
 def test_phase_multiplier_converges_to_one():
     rotor = limitcycle.validation_rotor(3.0e6)
     c4 = whirl_hb.limit_cycles(rotor, harmonics=4, floquet_samples=256).attracting
