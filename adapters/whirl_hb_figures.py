@@ -12,8 +12,6 @@ from __future__ import annotations
 
 import pathlib
 
-import numpy as np
-
 from . import limitcycle, whirl_hb
 
 __all__ = ["write_figures", "plot_whirl_branches"]

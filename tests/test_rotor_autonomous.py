@@ -21,7 +21,6 @@ from foilcoeffs import BumpModel, HarmonicSettings, ParameterError
 from foilcoeffs.adapters import limitcycle, whirl_hb
 from foilcoeffs.adapters.rotor_mhb import rotor_system
 from foilcoeffs.solvers import rotor_autonomous as ra
-from foilcoeffs.solvers.floquet import STABILITY_MARGIN
 from foilcoeffs.solvers.rotor_hb import linear_operator
 from foilcoeffs.solvers.rotor_system import Excitation
 from foilcoeffs.solvers.rotor_timeint import initial_state, integrate_rotor
