@@ -214,8 +214,9 @@ class LimitCyclePrediction:
         than one means the radius is shared by several modes (e.g. identical
         bearings whose loop energy balance does not depend on frequency):
         equivalent linearisation cannot tell which mode the rotor settles
-        on, nor whether that cycle is stable against the others; a time
-        simulation can.
+        on, nor whether that cycle is stable against the others;
+        :func:`foilcoeffs.adapters.whirl_hb.limit_cycles` can (autonomous
+        MHB with Floquet stability), and so can a time simulation.
     """
 
     status: str
@@ -238,23 +239,39 @@ NEUTRAL_RTOL = 1e-9
 MARGINAL_RTOL = 1e-4
 
 
+def _undamped_frequencies(rotor, radius):
+    """Natural frequencies (rad/s) of the symmetric stiffness at ``radius`` (supports at 1 Hz).
+
+    Starting points for modes that are overdamped when their supports are
+    evaluated at a much lower whirl frequency (the loss stiffness ``C w`` is
+    frequency independent, so ``C = D / w`` is large there).
+    """
+    c, k = rotor.matrices_at(1.0, np.atleast_1d(radius))
+    w2 = np.linalg.eigvals(np.linalg.solve(rotor.mass, 0.5 * (k[0] + k[0].T))).real
+    return np.sqrt(w2[w2 > 0])
+
+
 def _marginal_modes(rotor, radius, whirl):
     """Frequencies (rad/s) of the modes with zero self-consistent growth at ``radius``.
 
-    Each mode found from the predicted whirl is re-evaluated starting from its
-    own frequency, so every mode sees its supports at its own frequency.
+    Every mode is a per-mode fixed point ``w_j = Im(lambda_j)`` (it sees its
+    supports at its own frequency), but which fixed point an eigenvalue
+    reaches depends on the starting frequency; so the modes are solved from
+    the predicted whirl and again from each mode frequency found there and
+    from each undamped natural frequency, and every marginal fixed point of
+    every run is kept (once).  Keeping only
+    the one nearest each start missed one of three marginal modes of the
+    flexible validation rotor.
     """
     found = []
     lam0 = mode_eigenvalues(rotor, radius, omega_guess_rad_s=whirl)
-    for w in lam0.imag[np.isfinite(lam0)]:
-        lam = mode_eigenvalues(rotor, radius, omega_guess_rad_s=float(w))
-        ok = np.isfinite(lam)
-        if not ok.any():
-            continue
-        v = lam[ok][np.argmin(np.abs(lam[ok].imag - w))]
-        if abs(v.real) <= MARGINAL_RTOL * abs(v.imag) and all(
-                abs(v.imag - f) > 1e-6 * abs(f) for f in found):
-            found.append(float(v.imag))
+    starts = list(lam0.imag[np.isfinite(lam0)]) + list(_undamped_frequencies(rotor, radius))
+    runs = [lam0] + [mode_eigenvalues(rotor, radius, omega_guess_rad_s=float(w)) for w in starts]
+    for lam in runs:
+        for v in lam[np.isfinite(lam)]:
+            if abs(v.real) <= MARGINAL_RTOL * abs(v.imag) and all(
+                    abs(v.imag - f) > 1e-6 * abs(f) for f in found):
+                found.append(float(v.imag))
     return tuple(sorted(found))
 
 
@@ -335,9 +352,9 @@ def predict_limit_cycle(rotor: SupportedRotor, radii_m=None, *, n_radii: int = 1
         msg = f"limit cycle at radius {first['radius_m']:.4g} m, whirl {first['whirl_rad_s']:.4g} rad/s"
         if len(marginal) > 1:
             msg += (f"; {len(marginal)} modes are marginal at this radius (whirl "
-                    + ", ".join(f"{w:.4g}" for w in marginal) + " rad/s): which one the rotor "
-                    "settles on, and whether that cycle is stable against the others, needs a "
-                    "time simulation")
+                    + ", ".join(f"{w:.4g}" for w in marginal) + " rad/s): equivalent linearisation cannot tell which cycle attracts; "
+                    "foilcoeffs.adapters.whirl_hb.limit_cycles decides it (every bump nonlinear, "
+                    "Floquet stability of each cycle)")
         return LimitCyclePrediction("limit_cycle", first["radius_m"], first["whirl_rad_s"], tuple(crossings),
                                     curve, msg, marginal)
     return LimitCyclePrediction("stable_at_small_radius", np.nan, np.nan, tuple(crossings), curve,

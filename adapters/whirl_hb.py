@@ -53,7 +53,7 @@ class WhirlCycle:
         Index of the candidate mode (in ``WhirlCycles.candidates_rad_s``) it was followed from.
     radius_m : dict
         Per ring name: bump amplitude, the mean of the x and y half peak-to-peak
-        displacements at the ring (m) (as :meth:`.limitcycle.WhirlSimulation.settled_amplitude`).
+        displacements at the ring (m) (as :meth:`.whirl.WhirlSimulation.settled_amplitude`).
     amplitude_m : dict
         Per DOF name: half peak-to-peak displacement (m).
     whirl_rad_s : float

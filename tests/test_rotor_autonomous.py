@@ -1,7 +1,7 @@
 """Self-excited whirl limit cycles by autonomous MHB, with Floquet stability.
 
 Oracles: the nonlinear time simulation with the exact hysteretic bump update
-(:func:`limitcycle.simulate_whirl`, a separate integrator, started from a
+(:func:`whirl.simulate_whirl`, a separate integrator, started from a
 small stuck-mode perturbation) and the rotor time integrator
 (:func:`integrate_rotor`) started on an MHB cycle; the closed-form loop
 energy (:func:`foilcoeffs.loop_energy`) in the one-harmonic limit, where the
@@ -18,7 +18,7 @@ import pytest
 
 import foilcoeffs
 from foilcoeffs import BumpModel, HarmonicSettings, ParameterError
-from foilcoeffs.adapters import limitcycle, whirl_hb
+from foilcoeffs.adapters import limitcycle, whirl, whirl_hb
 from foilcoeffs.adapters.rotor_mhb import rotor_system
 from foilcoeffs.solvers import rotor_autonomous as ra
 from foilcoeffs.solvers.rotor_hb import linear_operator
@@ -69,6 +69,11 @@ LEFT_FRACTION = 0.2
 RETURN_RTOL = 3e-3
 
 
+#: Whirl frequency of each small flexible-rotor cycle against the describing
+#: function's marginal mode: one harmonic against eight, measured <= 0.3 %.
+DF_WHIRL_RTOL = 1e-2
+
+
 def _base(rotor):
     return rotor_system(dataclasses.replace(rotor, cross_stiffness=None))
 
@@ -89,7 +94,7 @@ def test_rigid_cycle_matches_time_simulation(kxy):
     out = whirl_hb.limit_cycles(rotor, harmonics=8)
     (c,) = out.attracting
     assert c.stable and c.converged and not c.lift_off and not c.flags
-    sim = limitcycle.simulate_whirl(rotor, 0.6, initial_radius_m=0.5 * ring.stick_radius_m,
+    sim = whirl.simulate_whirl(rotor, 0.6, initial_radius_m=0.5 * ring.stick_radius_m,
                                     steps_per_period=128)
     r_ti = sim.settled_amplitude(0.2)
     np.testing.assert_allclose(r_ti, sim.settled_amplitude(0.4), rtol=2e-4)   # settled
@@ -166,6 +171,11 @@ def test_flexible_rotor_cycles_and_their_stability(flexible):
     lead = disk.multipliers[np.argmax(np.abs(disk.multipliers))]
     assert abs(lead.imag) > 0.1
     assert set(map(id, out.attracting)) == {id(anti), id(sym)}
+    # The describing function, an independent (one-harmonic, equivalent-linear) method,
+    # finds the same three modes marginal at the predicted radius.
+    pred = limitcycle.predict_limit_cycle(rotor)
+    np.testing.assert_allclose(sorted(pred.marginal_whirl_rad_s),
+                               sorted(c.whirl_rad_s for c in (disk, anti, sym)), rtol=DF_WHIRL_RTOL)
     # The larger crossings (past the loop-damping peak) are all unstable.
     assert not any(c.stable for c in out.cycles if c.radius_m["A"] >= 1e-5)
 
@@ -176,7 +186,7 @@ def test_flexible_rotor_time_simulation_settles_on_an_attracting_cycle(flexible)
     disk, anti, sym = _small_cycles(out)
     ring = rotor.supports[0]
     # From the least stable stuck mode (journals out of phase).
-    sim = limitcycle.simulate_whirl(rotor, 0.6, initial_radius_m=0.5 * ring.stick_radius_m,
+    sim = whirl.simulate_whirl(rotor, 0.6, initial_radius_m=0.5 * ring.stick_radius_m,
                                     steps_per_period=96, record_every=2)
     np.testing.assert_allclose(sim.settled_amplitude(0.2), [anti.radius_m["A"], anti.radius_m["B"]],
                                rtol=FLEX_TI_RADIUS_RTOL)
@@ -267,7 +277,7 @@ def test_gyroscopic_rotor_cycle_matches_time_simulation():
     assert len(att) == 2                      # cylindrical and conical: both attract
     conical = att[1]
     assert conical.whirl_rad_s == pytest.approx(3204.9, abs=0.5)
-    sim = limitcycle.simulate_whirl(rotor, 0.6, initial_radius_m=0.5 * rotor.supports[0].stick_radius_m,
+    sim = whirl.simulate_whirl(rotor, 0.6, initial_radius_m=0.5 * rotor.supports[0].stick_radius_m,
                                     steps_per_period=96)
     np.testing.assert_allclose(sim.settled_amplitude(0.2), conical.radius_m["A"],
                                rtol=HB_TI_RADIUS_RTOL)

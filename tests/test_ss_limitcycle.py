@@ -111,7 +111,7 @@ def test_flexible_rotor_reaches_predicted_limit_cycle():
     frequency both checked against that mode."""
     rotor = limitcycle.validation_rotor(1.0e6, shaft_stiffness_n_per_m=2.0e7, journal_mass_kg=1.0)
     p = limitcycle.predict_limit_cycle(rotor)
-    assert len(p.marginal_whirl_rad_s) >= 2 and "marginal" in p.message
+    assert len(p.marginal_whirl_rad_s) == 3 and "whirl_hb.limit_cycles" in p.message
     ring = rotor.supports[0]
     sim = whirl.simulate_whirl(rotor, 1.0, initial_radius_m=0.5 * ring.stick_radius_m,
                                     steps_per_period=48, record_every=2)
