@@ -157,12 +157,7 @@ def _candidates(rotor, rings, pred, radius):
     # A stuck ring has no loop, so its coefficients do not depend on the frequency used here.
     w0 = float(pred.whirl_rad_s) if np.isfinite(pred.whirl_rad_s) else 1000.0
     c, k = rotor.matrices_at(w0 / (2 * np.pi), [r0])
-    n = rotor.n_dofs
-    a = np.zeros((2 * n, 2 * n))
-    a[:n, n:] = np.eye(n)
-    a[n:, :n] = -np.linalg.solve(rotor.mass, k[0])
-    a[n:, n:] = -np.linalg.solve(rotor.mass, c[0])
-    ev = np.linalg.eigvals(a)
+    ev = np.linalg.eigvals(limitcycle._first_order(rotor.mass, c, k)[0])
     found = list(pred.marginal_whirl_rad_s)
     if pred.status == "limit_cycle" and not found:
         found.append(float(pred.whirl_rad_s))
@@ -199,14 +194,9 @@ def mode_guess(rotor: SupportedRotor, whirl_rad_s: float, radius_m: float):
     w = _v.scalar("whirl_rad_s", whirl_rad_s, low=0.0, low_open=True, unit="rad/s")
     r = _v.scalar("radius_m", radius_m, low=0.0, low_open=True, unit="m")
     c, k = rotor.matrices_at(w / (2 * np.pi), [r])
-    n = rotor.n_dofs
-    a = np.zeros((2 * n, 2 * n))
-    a[:n, n:] = np.eye(n)
-    a[n:, :n] = -np.linalg.solve(rotor.mass, k[0])
-    a[n:, n:] = -np.linalg.solve(rotor.mass, c[0])
-    ev, vec = np.linalg.eig(a)
+    ev, vec = np.linalg.eig(limitcycle._first_order(rotor.mass, c, k)[0])
     j = int(np.argmin(np.abs(ev - 1j * w)))
-    phi = vec[:n, j]
+    phi = vec[:rotor.n_dofs, j]
     xs = [rotor.dof_index(s.dofs[0]) for s in _rings(rotor)]
     ref = max(xs, key=lambda i: abs(phi[i]))
     return r * phi / phi[ref], ref
