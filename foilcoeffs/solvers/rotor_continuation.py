@@ -32,6 +32,7 @@ from ..errors import ConvergenceError, ConvergenceWarning, ParameterError
 from .floquet import FloquetResult, floquet_multipliers
 from .rotor_hb import (RotorHBResult, _bump_forces, _summaries, linear_guess, linear_operator,
                        solve_rotor)
+from .rotor_natural import LANES, natural_sweep
 from .rotor_folds import _fold_verdict, _refine_fold, fold_indices
 from .rotor_system import Excitation, RotorSystem
 from .settings import HarmonicSettings
@@ -101,7 +102,7 @@ def _concat(parts) -> RotorHBResult:
 
 def rotor_sweep(system: RotorSystem, excitation: Excitation, omega, *, speed=None,
                 settings: HarmonicSettings = HarmonicSettings(), stability: bool = True,
-                method: str = "sequential") -> RotorSweep:
+                method: str = "sequential", lanes: int = LANES) -> RotorSweep:
     """Rotor MHB over a list of frequencies by natural continuation.
 
     Parameters
@@ -118,8 +119,13 @@ def rotor_sweep(system: RotorSystem, excitation: Excitation, omega, *, speed=Non
     method : {"sequential", "batch"}
         ``"sequential"``: each point from the previous one.  ``"batch"``: every
         point at once from the linearised guess, failures repaired from their
-        nearest converged neighbour (faster; near folds it may land on
-        another branch).
+        nearest converged neighbour (near folds it may land on another
+        branch).
+    lanes : int
+        ``"sequential"`` only: segments of the sweep continued side by side
+        and then checked against the one-after-the-other rule
+        (:func:`foilcoeffs.solvers.rotor_natural.natural_sweep`; the result
+        is the plain loop's, to solver tolerance); 1 runs the plain loop.
 
     Returns
     -------
@@ -129,35 +135,14 @@ def rotor_sweep(system: RotorSystem, excitation: Excitation, omega, *, speed=Non
     s = None if speed is None else np.broadcast_to(np.asarray(speed, dtype=float), w.shape)
     if method not in ("sequential", "batch"):
         raise ParameterError(f"method must be 'sequential' or 'batch', got {method!r}")
+    lanes = _v.integer("lanes", lanes, low=1)
     if method == "batch":
         res = solve_rotor(system, excitation, w, speed=s, settings=settings)
         res = _repair(system, excitation, w, s, settings, res)
     else:
-        Qs, rs, its = [], [], []
-        prev = []
-        for i, wi in enumerate(w):
-            si = None if s is None else s[i:i + 1]
-            init = None
-            if len(prev) == 2 and w[i - 1] != w[i - 2]:
-                (w1, q1), (w2, q2) = prev
-                init = q2 + (q2 - q1) * (wi - w2) / (w2 - w1)
-            elif prev:
-                init = prev[-1][1]
-            best = None
-            for guess in ([init] if init is not None else []) + ([prev[-1][1]] if prev else []) + [None]:
-                out = solve_rotor(system, excitation, [wi], speed=si, settings=settings,
-                                  initial=None if guess is None else guess[None], _raw=True)
-                if best is None or out[1][0] < best[1][0] or not np.isfinite(best[1][0]):
-                    best = out
-                if best[1][0] <= settings.tolerance:
-                    break
-            Qs.append(best[0][0])
-            rs.append(best[1][0])
-            its.append(best[2][0])
-            if best[1][0] <= settings.tolerance:
-                prev = (prev + [(wi, best[0][0])])[-2:]
+        Q, rs, its, _ = natural_sweep(system, excitation, w, s, settings, lanes)
         sp = w.copy() if s is None else np.array(s, dtype=float)
-        res = _summaries(system, np.array(Qs), w, sp, np.array(rs), np.array(its), settings)
+        res = _summaries(system, Q, w, sp, rs, its, settings)
     _warn(res)
     fl = floquet_multipliers(system, res, settings) if stability else None
     return RotorSweep(res, fl)

@@ -109,8 +109,11 @@ def _bump_forces(system, Q, settings, jacobian):
         G = out.G.reshape(P, idx.size, m)
         F += np.einsum("bi,pbj->pij", D, G)
         if jacobian:
-            Jb = out.J.reshape(P, idx.size, m, m)
-            J += np.einsum("bi,bl,pbjk->pijlk", D, D, Jb, optimize=True)
+            # sum_b d_b d_b^T (x) J_b as one batched product with the (nb, n n) outer
+            # products of the directions (an einsum would re-plan its path per call).
+            DD = (D[:, :, None] * D[:, None, :]).reshape(idx.size, n * n)
+            Jb = out.J.reshape(P, idx.size, m * m).transpose(0, 2, 1)
+            J += (Jb @ DD).reshape(P, m, m, n, n).transpose(0, 3, 1, 4, 2)
         x1[:, idx] = out.x1.reshape(P, idx.size, -1)
         sliding[:, idx] = out.sliding.reshape(P, idx.size)
     return F, (None if J is None else J.reshape(P, n * m, n * m)), x1, sliding
@@ -387,8 +390,9 @@ def newton(fun, y0, scale, settings: HarmonicSettings):
     """Damped Newton on independent systems ``fun(y, idx, jac) -> (r, J or None)``, batched.
 
     Backtracking halves the step (up to 8 times) until the residual's
-    infinity norm drops; the Jacobian is evaluated with each candidate, so an
-    accepted step costs one force evaluation.  Returns ``(y, normalised
+    infinity norm drops; candidates are evaluated without the Jacobian, which
+    is evaluated once at each accepted point that needs another step (a
+    point that converges costs no Jacobian there).  Returns ``(y, normalised
     residual, iterations)``; points whose every candidate is non-finite stop
     and stay flagged.
     """
@@ -416,16 +420,20 @@ def newton(fun, y0, scale, settings: HarmonicSettings):
         todo = np.arange(a.size)
         for ls in range(_LINE_SEARCH + 1):
             cand = y[a[todo]] + alpha[todo, None] * step[todo]
-            rc, Jc = fun(cand, a[todo], True)
+            rc, _ = fun(cand, a[todo], False)
             resc = np.abs(rc).max(axis=1) / scale[a[todo]]
             ok = (resc < res[a[todo]]) | ~np.isfinite(res[a[todo]]) | (ls == _LINE_SEARCH)
             ok &= np.isfinite(resc)
             sel = todo[ok]
-            y[a[sel]], r[a[sel]], J[a[sel]], res[a[sel]] = cand[ok], rc[ok], Jc[ok], resc[ok]
+            y[a[sel]], r[a[sel]], res[a[sel]] = cand[ok], rc[ok], resc[ok]
             todo = todo[~ok]
             if todo.size == 0:
                 break
             alpha[todo] *= 0.5
         active[a] = ~(res[a] <= settings.tolerance) & ~bad
         active[a[todo]] = False
+        # The Jacobian only where another step follows (a converged point needs none).
+        more = a[active[a]]
+        if more.size:
+            r[more], J[more] = fun(y[more], more, True)
     return y, res, its
