@@ -33,6 +33,7 @@ and residual.  Stability is in :mod:`foilcoeffs.solvers.floquet`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -90,11 +91,40 @@ def linear_operator(system: RotorSystem, omega, speed, harmonics: int) -> np.nda
     return L.reshape(w.size, n * m, n * m)
 
 
+def _distinct(D, x0):
+    """Bumps of one group that see the same tip motion (cached per group).
+
+    See :func:`_distinct_sets`.
+    """
+    return _distinct_sets(D.tobytes(), x0.tobytes(), D.shape)
+
+
+@lru_cache(maxsize=64)
+def _distinct_sets(d_bytes, x0_bytes, shape):
+    """Bumps of one group that see the same tip motion: ``(first, inverse, count)``.
+
+    Bumps with the same direction and preload (two identical rings on one
+    journal, say) have identical tip histories, hence identical forces and
+    Jacobians; each such set is evaluated once.  ``first`` indexes one bump
+    per set, ``inverse`` maps every bump to its set, ``count`` is the set size.
+    """
+    D = np.frombuffer(d_bytes).reshape(shape)
+    x0 = np.frombuffer(x0_bytes)
+    key = np.concatenate([D, x0[:, None]], axis=1)
+    _, first, inverse, count = np.unique(key, axis=0, return_index=True, return_inverse=True,
+                                         return_counts=True)
+    out = (first, np.asarray(inverse).ravel(), count)
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
 def _bump_forces(system, Q, settings, jacobian):
     """Bump-force harmonics on the DOFs and their Jacobian, batched over points and bumps.
 
     Returns ``F`` (P, n, m) (N), ``J`` (P, n m, n m) (N/m) or None, and per
     bump (P, nb) the tip histories' AFT outputs needed by the summaries.
+    Bumps that see the same tip motion are evaluated once (:func:`_distinct`).
     """
     P, n, m = Q.shape
     F = np.zeros((P, n, m))
@@ -103,19 +133,21 @@ def _bump_forces(system, Q, settings, jacobian):
     x1 = np.empty((P, nb, settings.samples))
     sliding = np.empty((P, nb), dtype=bool)
     for mdl, idx, D, x0 in system._groups:
-        X = np.einsum("bi,pij->pbj", D, Q)
-        X[:, :, 0] += x0
+        first, inverse, count = _distinct(D, x0)
+        Du = D[first]
+        X = np.einsum("bi,pij->pbj", Du, Q)
+        X[:, :, 0] += x0[first]
         out = aft(mdl, X.reshape(-1, m), settings, jacobian=jacobian)
-        G = out.G.reshape(P, idx.size, m)
-        F += np.einsum("bi,pbj->pij", D, G)
+        G = out.G.reshape(P, first.size, m)
+        F += np.einsum("bi,pbj->pij", Du * count[:, None], G)
         if jacobian:
             # sum_b d_b d_b^T (x) J_b as one batched product with the (nb, n n) outer
             # products of the directions (an einsum would re-plan its path per call).
-            DD = (D[:, :, None] * D[:, None, :]).reshape(idx.size, n * n)
-            Jb = out.J.reshape(P, idx.size, m * m).transpose(0, 2, 1)
+            DD = (count[:, None, None] * Du[:, :, None] * Du[:, None, :]).reshape(first.size, n * n)
+            Jb = out.J.reshape(P, first.size, m * m).transpose(0, 2, 1)
             J += (Jb @ DD).reshape(P, m, m, n, n).transpose(0, 3, 1, 4, 2)
-        x1[:, idx] = out.x1.reshape(P, idx.size, -1)
-        sliding[:, idx] = out.sliding.reshape(P, idx.size)
+        x1[:, idx] = out.x1.reshape(P, first.size, -1)[:, inverse]
+        sliding[:, idx] = out.sliding.reshape(P, first.size)[:, inverse]
     return F, (None if J is None else J.reshape(P, n * m, n * m)), x1, sliding
 
 
