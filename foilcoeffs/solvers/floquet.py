@@ -167,6 +167,108 @@ def floquet_multipliers(system, result, settings: HarmonicSettings = HarmonicSet
                         ) -> FloquetResult:
     """Floquet multipliers of MHB solutions (monodromy of the piecewise-linear history).
 
+    Batched over points: the matrix exponentials of every point's distinct
+    states and of the sub-intervals of the samples with a switch inside are
+    taken in one stacked call, and the period products advance all points
+    together.  :func:`_floquet_reference` is the point-by-point form.
+
+    Parameters
+    ----------
+    system : RotorSystem
+    result : RotorHBResult
+        Solutions (``coefficients``, ``omega``, ``speed``) at the harmonics of
+        ``settings``.
+    settings : HarmonicSettings
+        ``samples`` and ``settle_cycles`` set the AFT history used.
+
+    Returns
+    -------
+    FloquetResult
+    """
+    Q = result.coefficients
+    P, n, _ = Q.shape
+    nb = len(system.bumps)
+    keff, stuck, reset, tau, moving = _bump_states(system, Q, settings)
+    k1 = np.array([bb.model.k1 for bb in system.bumps])
+    minv = np.linalg.inv(system.mass)
+    N = settings.samples
+    d = 2 * n + nb
+    h = 2.0 * np.pi / (np.asarray(result.omega, dtype=float) * N)
+    cd = np.broadcast_to(system.damping, (P, n, n)) + (
+        0.0 if system.gyroscopic is None else
+        np.asarray(result.speed, dtype=float)[:, None, None] * system.gyroscopic[None])
+    # Distinct states per point (the point index is part of the key: h and cd differ).
+    code = np.concatenate([np.broadcast_to(np.arange(P, dtype=float)[:, None, None], (P, N, 1)),
+                           keff, stuck, np.nan_to_num(reset, nan=-1.0)], axis=2).reshape(P * N, -1)
+    code = np.ascontiguousarray(code) + 0.0          # -0.0 -> 0.0 for the byte key
+    key = code.view(np.dtype((np.void, code.itemsize * code.shape[1]))).ravel()
+    _, first, inv = np.unique(key, return_index=True, return_inverse=True)
+    uniq = code[first]
+    up = uniq[:, 0].astype(int)
+    ru = uniq[:, 1 + 2 * nb:]
+    T = _reset_matrices(system, np.where(ru < 0, np.nan, ru)) @ expm(
+        _state_matrices(system, minv, cd[up], uniq[:, 1:1 + nb],
+                        uniq[:, 1 + nb:1 + 2 * nb].astype(bool), k1) * h[up, None, None])
+    steps = T[np.asarray(inv).ravel()].reshape(P, N, d, d)
+    # Samples with a switch inside: sub-intervals in order of the switch times.
+    sw_p, sw_j = np.nonzero((tau > 0.0).any(axis=2))
+    ks, ss, dts, pts, mids, nsub = [], [], [], [], [], []
+    for p, j in zip(sw_p.tolist(), sw_j.tolist()):
+        jp = j - 1
+        kp, sp, rp, tp = keff[p], stuck[p], reset[p], tau[p]
+        order = np.argsort(tp[j])
+        order = order[tp[j, order] > 0.0]
+        k_now, s_now = kp[jp].copy(), sp[jp].copy()
+        nsw = ~(tp[j] > 0.0)                 # bumps already in their new state
+        k_now[nsw], s_now[nsw] = kp[j, nsw], sp[j, nsw]
+        t0 = 0.0
+        for b_ in order:
+            ks.append(k_now.copy())
+            ss.append(s_now.copy())
+            dts.append(tp[j, b_] - t0)
+            r_mid = np.full(nb, np.nan)
+            r_mid[b_] = rp[jp, b_]
+            mids.append(r_mid)
+            t0 = tp[j, b_]
+            k_now[b_], s_now[b_] = kp[j, b_], sp[j, b_]
+        ks.append(k_now)
+        ss.append(s_now)
+        dts.append(1.0 - t0)
+        pts.extend([p] * (order.size + 1))
+        nsub.append(order.size + 1)
+    if nsub:
+        pts = np.array(pts)
+        E = expm(_state_matrices(system, minv, cd[pts], np.array(ks), np.array(ss), k1)
+                 * (np.array(dts) * h[pts])[:, None, None])
+        Rm = _reset_matrices(system, np.array(mids))
+        Rend = _reset_matrices(system, reset[sw_p, sw_j])
+        e = m_ = 0
+        for q, (p, j) in enumerate(zip(sw_p.tolist(), sw_j.tolist())):
+            M_ = E[e]
+            for i in range(nsub[q] - 1):
+                M_ = E[e + i + 1] @ (Rm[m_ + i] @ M_)
+            steps[p, j] = Rend[q] @ M_
+            e += nsub[q]
+            m_ += nsub[q] - 1
+    phi = np.broadcast_to(np.eye(d), (P, d, d)).copy()
+    for j in range(N):
+        phi = steps[:, j] @ phi
+    mults, maxmod, lead = [], np.empty(P), np.empty(P, dtype=complex)
+    for p in range(P):
+        live = np.r_[np.ones(2 * n, dtype=bool), moving[p]]
+        mu = np.linalg.eigvals(phi[p][np.ix_(live, live)])
+        mults.append(mu)
+        i = int(np.argmax(np.abs(mu)))
+        maxmod[p] = np.abs(mu[i])
+        lead[p] = mu[i]
+    return FloquetResult(mults, maxmod, maxmod <= 1.0 + STABILITY_MARGIN, lead,
+                         np.abs(maxmod - 1.0) <= STABILITY_MARGIN)
+
+
+def _floquet_reference(system, result, settings: HarmonicSettings = HarmonicSettings()
+                       ) -> FloquetResult:
+    """Point-by-point form of :func:`floquet_multipliers` (kept as its test oracle).
+
     Parameters
     ----------
     system : RotorSystem

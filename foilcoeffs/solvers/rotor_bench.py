@@ -33,7 +33,7 @@ from .rotor_timeint import integrate_rotor
 from .settings import HarmonicSettings
 from .._timing import best_of as _best, bench_row as _row
 
-__all__ = ["rotor_mhb_bench", "bench_rotor", "linearised_unbalance_response"]
+__all__ = ["rotor_mhb_bench", "bench_rotor", "linearised_unbalance_response", "ACCURACY"]
 
 #: Bench case constants (SI).
 _MASS_KG, _DAMPING, _PRELOAD_N, _UNBALANCE = 15.0, 300.0, 100.0, 3e-4
@@ -93,13 +93,48 @@ def linearised_unbalance_response(model: BumpModel, speeds, *, n_rings: int = 2,
     return out
 
 
+#: The accuracy at which MHB and time integration are compared: the issue's
+#: validation bar (MHB within 0.5 % of time integration), as the largest
+#: amplitude error over the speeds against a 16-harmonic MHB reference.
+ACCURACY = 5e-3
+
+#: Harmonics tried for the MHB rows, and the time-integration settings
+#: (periods, steps per period) tried, cheapest first by periods x steps.
+_MHB_HARMONICS = (4, 5, 6, 8)
+_TI_LADDER = ((40, 64), (60, 64), (80, 64), (60, 128), (80, 128), (60, 192), (80, 192),
+              (60, 256), (80, 256), (100, 256), (150, 256), (200, 512))
+
+
+def _errors(amp, ref):
+    e = np.abs(amp / ref - 1.0)
+    return float(np.max(e)), float(np.percentile(e, 95))
+
+
+def _pairing(ti_runs, err):
+    """The cheapest time-integration run as accurate as ``err`` with every speed settled."""
+    for run in ti_runs:
+        if run["error"] <= err and run["settled"] == run["n"]:
+            return run
+    return None
+
+
 def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) -> list:
-    """Rotor MHB sweep in pts/s beside time integration and linearisation (same process).
+    """Rotor MHB sweep in pts/s beside time integration of the same accuracy (same process).
+
+    Pairing rule (same accuracy class): the headline row is MHB with the
+    fewest harmonics of :data:`_MHB_HARMONICS` whose largest amplitude error
+    over the speeds is within :data:`ACCURACY` (0.5 %), beside the cheapest
+    time-integration setting of :data:`_TI_LADDER` (by periods x steps)
+    within the same 0.5 % with every speed settled.  The 4-harmonic row the
+    issue names is kept beside the cheapest setting within *its* error.  All
+    errors are against a 16-harmonic MHB reference of the same run, and each
+    row prints both errors.
 
     Parameters
     ----------
     quick : bool
-        One repeat, shorter time-integration runs.
+        One repeat, and the time-integration ladder stops at the headline
+        pairing.
     speeds : array_like, optional
         Rotor speeds (rad/s); default 171 from 100 to 900.
     verbose : bool
@@ -112,48 +147,92 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
         in ``foilcoeffs.app.bench``; ``ratio`` > 1 means MHB is faster.
     """
     w = np.linspace(100.0, 900.0, 171) if speeds is None else np.asarray(speeds, dtype=float)
+    n = w.size
     system, ex = bench_rotor()
     model = system.bumps[0].model
-    rep = 1 if quick else 2
+    rep = 1 if quick else 3
     rows = []
-    st4 = HarmonicSettings(harmonics=4)
+
+    def sweep(h, **kw):
+        return rotor_sweep(system, ex, w, settings=HarmonicSettings(harmonics=h), stability=False,
+                           **kw)
+
     ref = rotor_sweep(system, ex, w, settings=HarmonicSettings(harmonics=16, samples=512),
                       stability=False).result.amplitude[:, 0]
-    t4, sw4 = _best(lambda: rotor_sweep(system, ex, w, settings=st4, stability=False), rep)
-    err4 = float(np.max(np.abs(sw4.result.amplitude[:, 0] / ref - 1)))
-    ok4 = int(sw4.result.converged.sum())
-    tf, swf = _best(lambda: rotor_sweep(system, ex, w, settings=st4, stability=True), rep)
-    # Time integration: the shortest run and step that match the 4-harmonic accuracy.
-    ti = None
-    for periods, steps in ((40, 64), (60, 128), (100, 256)):
+    mhb = {}
+    for h in _MHB_HARMONICS:
+        t, sw = _best(lambda: sweep(h), rep)
+        emax, e95 = _errors(sw.result.amplitude[:, 0], ref)
+        mhb[h] = dict(time=t, ok=int(sw.result.converged.sum()), error=emax, p95=e95)
+        if emax <= ACCURACY and h > 4:
+            break
+    h_acc = next((h for h in mhb if mhb[h]["error"] <= ACCURACY), max(mhb))
+    # Time integration, cheapest first, until it is as accurate as the headline MHB row.
+    ti_runs = []
+    for periods, steps in _TI_LADDER:
         tt, tr = _best(lambda: integrate_rotor(system, ex, w, periods=periods,
                                                steps_per_period=steps), 1)
-        errt = float(np.max(np.abs(tr.amplitude[:, 0] / ref - 1)))
-        ti = (tt, errt, periods, steps, int(tr.settled.sum()))
-        if errt <= err4 and tr.settled.all():
+        emax, _ = _errors(tr.amplitude[:, 0], ref)
+        ti_runs.append(dict(time=tt, error=emax, periods=periods, steps=steps,
+                            settled=int(tr.settled.sum()), n=n))
+        if emax <= ACCURACY and tr.settled.all():
             break
-    tt, errt, periods, steps, settled = ti
-    # The same run one speed at a time (how a time-domain sweep is usually run).
-    pick = w[np.linspace(0, n_pts := w.size, 4, endpoint=False).astype(int)]
-    t1 = time.perf_counter()
-    for wi in pick:
-        integrate_rotor(system, ex, [wi], periods=periods, steps_per_period=steps)
-    single_rate = pick.size / (time.perf_counter() - t1)
+    ti_acc = _pairing(ti_runs, ACCURACY)
+    ti4 = _pairing(ti_runs, mhb[4]["error"])
+
+    def ti_name(run):
+        return (f"time integration of the {n} speeds vectorised over speeds, {run['periods']} periods "
+                f"x {run['steps']} steps (max error {100 * run['error']:.2f} %, "
+                f"{run['settled']}/{n} settled)")
+
+    def mhb_name(h, extra=""):
+        r = mhb[h]
+        return (f"rotor MHB sweep, 2 rings x 4 bumps, {n} speeds, {h} harmonics{extra} (max error "
+                f"{100 * r['error']:.2f} %, 95th pct {100 * r['p95']:.2f} %)")
+
+    def rate(h):
+        return mhb[h]["ok"] / mhb[h]["time"]
+
+    def ti_rate(run):
+        return run["settled"] / run["time"]
+
+    if ti_acc is not None:
+        rows.append(_row(mhb_name(h_acc, ", fewest within 0.5 %"), rate(h_acc), "pts/s",
+                         ti_rate(ti_acc), "cheapest also within 0.5 %: " + ti_name(ti_acc), ">= 100x"))
+        # The same setting one speed at a time (how a time-domain sweep is usually run).
+        pick = w[np.linspace(0, n, 4, endpoint=False).astype(int)]
+        t1 = time.perf_counter()
+        for wi in pick:
+            integrate_rotor(system, ex, [wi], periods=ti_acc["periods"],
+                            steps_per_period=ti_acc["steps"])
+        single = pick.size / (time.perf_counter() - t1)
+        rows.append(_row(f"  the same MHB sweep ({h_acc} harmonics) beside time integration one "
+                         "speed at a time", rate(h_acc), "pts/s", single,
+                         f"the same time integration per speed ({pick.size} speeds timed)", ">= 100x"))
+    else:
+        rows.append(_row(mhb_name(h_acc, ", fewest within 0.5 %"), rate(h_acc), "pts/s", None,
+                         "no time-integration setting tried reached this accuracy: "
+                         + ti_name(ti_runs[-1])))
+    if h_acc != 4:
+        rows.append(_row("  " + mhb_name(4, " (the issue's row)"), rate(4), "pts/s",
+                         None if ti4 is None else ti_rate(ti4),
+                         "cheapest within its error: " + ti_name(ti4) if ti4 is not None else
+                         "no time-integration run tried was as accurate with every speed settled"))
+    # The fast sweep beside the plain one-after-the-other loop (same result, same Newton).
+    tl1, _ = _best(lambda: sweep(h_acc, lanes=1), 1)
+    rows.append(_row(f"  MHB sweep ({h_acc} harmonics), segments side by side", rate(h_acc), "pts/s",
+                     mhb[h_acc]["ok"] / tl1, "the same sweep as a plain one-point-at-a-time loop"))
+    tf, swf = _best(lambda: rotor_sweep(system, ex, w, settings=HarmonicSettings(harmonics=h_acc),
+                                        stability=True), rep)
+    rows.append(_row(f"  MHB sweep ({h_acc} harmonics) with Floquet stability at every point",
+                     int(swf.result.converged.sum()) / tf, "pts/s",
+                     None if ti_acc is None else ti_rate(ti_acc),
+                     "the paired time integration, vectorised over speeds"))
     tl, lin = _best(lambda: linearised_unbalance_response(model, w), rep)
     errl = float(np.nanmax(np.abs(lin / ref - 1)))
-    n = w.size
-    rows.append(_row(f"rotor MHB sweep, 2 rings x 4 bumps, {n} speeds, 4 harmonics "
-                     f"(max error {100 * err4:.2f} % vs 16 harmonics)", ok4 / t4, "pts/s",
-                     settled / tt, f"time integration of the {n} speeds, vectorised over speeds, "
-                     f"{periods} periods x {steps} steps (max error {100 * errt:.2f} %, "
-                     f"{settled}/{n} settled)", ">= 100x"))
-    rows.append(_row("  same MHB sweep beside time integration one speed at a time", ok4 / t4, "pts/s",
-                     single_rate, f"the same time integration per speed ({pick.size} speeds timed)",
-                     ">= 100x"))
-    rows.append(_row("  MHB sweep with Floquet stability at every point", ok4 / tf, "pts/s",
-                     settled / tt, "time integration vectorised over speeds"))
     rows.append(_row(f"  self-consistent linearisation, {n} speeds (max error {100 * errl:.1f} % "
-                     "vs 16-harmonic MHB)", n / tl, "pts/s", ok4 / t4, "the 4-harmonic MHB sweep"))
+                     "vs 16-harmonic MHB)", n / tl, "pts/s", rate(h_acc),
+                     f"the {h_acc}-harmonic MHB sweep"))
     if verbose:
         for r in rows:
             print(r)
