@@ -199,6 +199,8 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
     if ti_acc is not None:
         rows.append(_row(mhb_name(h_acc, ", fewest within 0.5 %"), rate(h_acc), "pts/s",
                          ti_rate(ti_acc), "cheapest also within 0.5 %: " + ti_name(ti_acc), ">= 100x"))
+        rows[-1].update(error=mhb[h_acc]["error"], baseline_error=ti_acc["error"], harmonics=h_acc,
+                        baseline_settled=ti_acc["settled"], role="headline")
         # The same setting one speed at a time (how a time-domain sweep is usually run).
         pick = w[np.linspace(0, n, 4, endpoint=False).astype(int)]
         t1 = time.perf_counter()
@@ -218,6 +220,8 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
                          None if ti4 is None else ti_rate(ti4),
                          "cheapest within its error: " + ti_name(ti4) if ti4 is not None else
                          "no time-integration run tried was as accurate with every speed settled"))
+        rows[-1].update(error=mhb[4]["error"], harmonics=4, role="4 harmonics",
+                        baseline_error=None if ti4 is None else ti4["error"])
     # The fast sweep beside the plain one-after-the-other loop (same result, same Newton).
     tl1, _ = _best(lambda: sweep(h_acc, lanes=1), 1)
     rows.append(_row(f"  MHB sweep ({h_acc} harmonics), segments side by side", rate(h_acc), "pts/s",

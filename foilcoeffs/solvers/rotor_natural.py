@@ -26,6 +26,8 @@ the plain loop's, point by point, to solver tolerance.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from .rotor_hb import linear_guess, solve_rotor
@@ -44,6 +46,11 @@ BRANCH_RTOL = 1e-6
 #: past its fixed per-call cost, while the 2 (LANES - 1) checked points stay a
 #: small part of the sweep.
 LANES = 16
+
+#: Newton iterations allowed to the speculative solves (the segments' first
+#: points and their predictors); a point still unconverged then fails its
+#: check and is re-solved by the plain loop with the full budget.
+_SPECULATIVE_ITERATIONS = 8
 
 #: Fewest points per segment (shorter sweeps use fewer segments).
 _MIN_SEGMENT = 6
@@ -175,21 +182,23 @@ def natural_sweep(system, excitation, w, s, settings, lanes: int = LANES):
     res = np.empty(P)
     its = np.zeros(P, dtype=int)
     hists = [[] for _ in range(K)]
-    # Predictors of the segments' first points: the rule along those points alone.
+    # Predictors of the segments' first points: the rule along those points alone.  They
+    # are speculative (the checks decide), so their Newton effort is capped.
+    spec = replace(settings, max_iterations=min(settings.max_iterations, _SPECULATIVE_ITERATIONS))
     pred = np.empty((K,) + Q.shape[1:])
     hist = []
+    w_k = w[bounds[:-1]]
+    s_k = None if s is None else s[bounds[:-1]]
     for k, b in enumerate(bounds[:-1]):
-        w_k = w[bounds[:-1]]
-        q, r, it = _step(system, excitation, w_k, None if s is None else s[bounds[:-1]], settings,
-                         [k], [hist])
+        q, r, it = _step(system, excitation, w_k, s_k, spec, [k], [hist])
         pred[k] = q[0]
         its[b] += it[0]
         hist = _push(hist, w_k[k], q[0], r[0] <= tol)
     for t in range(int(np.diff(bounds).max())):
         lane = np.flatnonzero(bounds[:-1] + t < bounds[1:])
         pts = bounds[lane] + t
-        q, r, it = _step(system, excitation, w, s, settings, pts, [hists[k] for k in lane],
-                         pred[lane] if t == 0 else None)
+        q, r, it = _step(system, excitation, w, s, spec if t == 0 else settings, pts,
+                         [hists[k] for k in lane], pred[lane] if t == 0 else None)
         Q[pts], res[pts] = q, r
         its[pts] += it
         for j, k in enumerate(lane):
