@@ -217,14 +217,20 @@ def natural_sweep(system, excitation, w, s, settings, lanes: int = LANES):
     # Repair each failed check in order with the plain loop (points before it are final).
     repaired = 0
     done = 0
-    for b in starts[~agree]:
+    for c in np.flatnonzero(~agree):
+        b = starts[c]
         if b < done:
             continue                  # already re-solved by the previous repair
         hist = _history(w, Q, res <= tol, b)
         run = 0
         i = b
         while i < P and run < 2:
-            q, r, it = _step(system, excitation, w, s, settings, [i], [hist])
+            if i == b:                # the check solved it from this very history
+                q, r, it = q0[c:c + 1], r0[c:c + 1], np.zeros(1, dtype=int)
+            elif i == b + 1 and run == 0:     # ... and this one too, after q0 replaced Q[b]
+                q, r, it = q1[c:c + 1], r1[c:c + 1], np.zeros(1, dtype=int)
+            else:
+                q, r, it = _step(system, excitation, w, s, settings, [i], [hist])
             conv = r[0] <= tol
             if conv and res[i] <= tol and _same(q[0], Q[i]):
                 run += 1                 # keep the stored point: later predictors used it
