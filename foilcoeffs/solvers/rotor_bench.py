@@ -237,7 +237,36 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
     rows.append(_row(f"  self-consistent linearisation, {n} speeds (max error {100 * errl:.1f} % "
                      "vs 16-harmonic MHB)", n / tl, "pts/s", rate(h_acc),
                      f"the {h_acc}-harmonic MHB sweep"))
+    if not quick:
+        rows.append(_undamped_row(system, ex, w, h_acc))
     if verbose:
         for r in rows:
             print(r)
     return rows
+
+
+#: Time integration of the undamped extra row (periods, steps per period).
+_UNDAMPED_TI = (200, 128)
+
+
+def _undamped_row(system, ex, w, h):
+    """Extra row: the bench rotor without its linear damper (full run only).
+
+    Where every bump is stuck the structure has no damping at all, so the
+    start-up transient of time integration never decays there; only the
+    sliding speeds settle.  The baseline is settled points per second.
+    """
+    bare = RotorSystem(system.mass, np.zeros_like(system.damping), system.stiffness, system.bumps,
+                       dof_names=system.dof_names)
+    n = w.size
+    t, sw = _best(lambda: rotor_sweep(bare, ex, w, settings=HarmonicSettings(harmonics=h),
+                                      stability=False), 1)
+    periods, steps = _UNDAMPED_TI
+    tt, tr = _best(lambda: integrate_rotor(bare, ex, w, periods=periods, steps_per_period=steps), 1)
+    settled = int(tr.settled.sum())
+    return _row(f"  extra: the same rotor WITHOUT the {_DAMPING:.0f} N*s/m damper, MHB {h} harmonics "
+                f"({int(sw.result.converged.sum())}/{n} converged)",
+                int(sw.result.converged.sum()) / t, "pts/s", settled / tt if settled else None,
+                f"time integration {periods} periods x {steps} steps: only {settled}/{n} speeds "
+                "settle (where every bump is stuck nothing damps the start-up transient); "
+                "settled pts/s")
