@@ -179,6 +179,11 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
             break
     ti_acc = _pairing(ti_runs, ACCURACY)
     ti4 = _pairing(ti_runs, mhb[4]["error"])
+    for run in {id(r): r for r in (ti_acc, ti4) if r is not None}.values():
+        if rep > 1:           # the paired settings again: best of ``rep`` like the MHB rows
+            tt, _ = _best(lambda: integrate_rotor(system, ex, w, periods=run["periods"],
+                                                  steps_per_period=run["steps"]), rep - 1)
+            run["time"] = min(run["time"], tt)
 
     def ti_name(run):
         return (f"time integration of the {n} speeds vectorised over speeds, {run['periods']} periods "
@@ -223,7 +228,7 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
         rows[-1].update(error=mhb[4]["error"], harmonics=4, role="4 harmonics",
                         baseline_error=None if ti4 is None else ti4["error"])
     # The fast sweep beside the plain one-after-the-other loop (same result, same Newton).
-    tl1, _ = _best(lambda: sweep(h_acc, lanes=1), 1)
+    tl1, _ = _best(lambda: sweep(h_acc, lanes=1), rep)
     rows.append(_row(f"  MHB sweep ({h_acc} harmonics), segments side by side", rate(h_acc), "pts/s",
                      mhb[h_acc]["ok"] / tl1, "the same sweep as a plain one-point-at-a-time loop"))
     tf, swf = _best(lambda: rotor_sweep(system, ex, w, settings=HarmonicSettings(harmonics=h_acc),

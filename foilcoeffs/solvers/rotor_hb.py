@@ -431,15 +431,10 @@ def newton(fun, y0, scale, settings: HarmonicSettings):
     y = np.array(y0, dtype=float)
     P = y.shape[0]
     its = np.zeros(P, dtype=int)
-    r, _ = fun(y, np.arange(P), False)
+    # Residual and Jacobian at the start in one evaluation (starts are rarely converged).
+    r, J = fun(y, np.arange(P), True)
     res = np.abs(r).max(axis=1) / scale
     active = ~(res <= settings.tolerance)
-    J = None
-    a = np.flatnonzero(active)
-    if a.size:
-        ra, Ja = fun(y[a], a, True)
-        J = np.empty((P,) + Ja.shape[1:])
-        r[a], J[a] = ra, Ja
     for _ in range(settings.max_iterations):
         a = np.flatnonzero(active)
         if a.size == 0:

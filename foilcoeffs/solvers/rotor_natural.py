@@ -69,12 +69,13 @@ def _step(system, excitation, w, s, settings, pts, hists, starts=None):
     n, m = system.n_dofs, 2 * settings.harmonics + 1
     wp = w[pts]
     sp = None if s is None else s[pts]
-    default = linear_guess(system, excitation, wp, wp if s is None else sp, settings.harmonics)
+    default = _Lazy(lambda: linear_guess(system, excitation, wp, wp if s is None else sp,
+                                         settings.harmonics))
     guesses = []
     for lane, (i, h) in enumerate(zip(pts, hists)):
         g = []
         if starts is not None:
-            guesses.append([starts[lane], default[lane]])
+            guesses.append([starts[lane], _Default(default, lane)])
             continue
         if len(h) == 2 and w[i - 1] != w[i - 2]:
             (w1, q1), (w2, q2) = h
@@ -83,7 +84,7 @@ def _step(system, excitation, w, s, settings, pts, hists, starts=None):
             g.append(h[-1][1])
         if h:
             g.append(h[-1][1])
-        g.append(default[lane])
+        g.append(_Default(default, lane))
         guesses.append(g)
     Q = np.empty((L, n, m))
     res = np.full(L, np.nan)
@@ -91,7 +92,7 @@ def _step(system, excitation, w, s, settings, pts, hists, starts=None):
     todo = np.arange(L)
     attempt = 0
     while todo.size:
-        init = np.stack([guesses[lane][attempt] for lane in todo])
+        init = np.stack([_resolve(guesses[lane][attempt]) for lane in todo])
         q, r, it, _, _ = solve_rotor(system, excitation, wp[todo],
                                      speed=None if sp is None else sp[todo],
                                      settings=settings, initial=init, _raw=True)
@@ -101,6 +102,29 @@ def _step(system, excitation, w, s, settings, pts, hists, starts=None):
         todo = todo[~(res[todo] <= settings.tolerance)
                     & np.array([len(guesses[lane]) > attempt for lane in todo], dtype=bool)]
     return Q, res, its
+
+
+class _Default:
+    """Lane ``lane`` of the step's linear guesses (resolved on use)."""
+
+    def __init__(self, lazy, lane):
+        self.lazy, self.lane = lazy, lane
+
+
+def _resolve(g):
+    return g.lazy[g.lane] if isinstance(g, _Default) else g
+
+
+class _Lazy:
+    """The linear guesses of a step, computed on first use (most steps never need them)."""
+
+    def __init__(self, make):
+        self._make, self._value = make, None
+
+    def __getitem__(self, i):
+        if self._value is None:
+            self._value = self._make()
+        return self._value[i]
 
 
 def _push(hist, wi, qi, ok):
