@@ -29,8 +29,9 @@ MODEL = BumpModel.swanson2006()
 #: residual of 1e-9 of the force scale from the same predictors (measured: 1e-12 relative);
 #: another branch differs by percent.
 SAME_RTOL = 1e-8
-#: Batched against point-by-point Floquet multipliers: the same matrices, exponentials and
-#: products in another order (measured: 0 to 1e-15).
+#: Batched against point-by-point Floquet multipliers: the same matrices; the batched
+#: scaled-Taylor exponential (remainder 7e-16 per sample) against scipy's Pade, over a
+#: 256-sample product (measured: 6e-12 on the bench sweep).
 MULTIPLIER_ATOL = 1e-10
 #: Brief: MHB amplitude within 0.5 % of time integration.
 TIME_RTOL = 0.005
@@ -124,7 +125,12 @@ def test_batched_floquet_equals_point_by_point():
     for sys_, r in ((system, res), (gyro, gres)):
         a, b = floquet_multipliers(sys_, r, st), _floquet_reference(sys_, r, st)
         for x, y in zip(a.multipliers, b.multipliers):
-            np.testing.assert_allclose(np.sort_complex(x), np.sort_complex(y), atol=MULTIPLIER_ATOL)
+            # matched as sets: repeated multipliers (a symmetric rotor) sort either way
+            assert x.size == y.size
+            dist = np.abs(x[:, None] - y[None, :])
+            assert dist.min(axis=1).max() <= MULTIPLIER_ATOL
+            assert dist.min(axis=0).max() <= MULTIPLIER_ATOL
+        np.testing.assert_allclose(a.max_modulus, b.max_modulus, atol=MULTIPLIER_ATOL)
         assert np.array_equal(a.stable, b.stable)
 
 

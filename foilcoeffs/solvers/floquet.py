@@ -163,6 +163,37 @@ def _reset_matrices(system, r):
     return R
 
 
+#: Scaled Taylor exponential of :func:`_expm_stack`: the matrices are scaled by
+#: ``2^-s`` to a 1-norm of at most ``_EXPM_THETA``, where the degree-13 remainder
+#: ``theta^14 / 14!`` is 7e-16, then squared back ``s`` times.
+_EXPM_THETA = 0.5
+_EXPM_DEGREE = 13
+
+
+def _expm_stack(A):
+    """Matrix exponentials of a stack ``A`` (U, d, d), batched (scaling and squaring).
+
+    ``scipy.linalg.expm`` takes a stack too but runs its Pade selection per
+    matrix in Python; here every step is one batched product.  The matrices
+    are the sample-length flows ``A_j h`` of the piecewise-linear history:
+    a few thousand small ones per sweep.
+    """
+    U, d, _ = A.shape
+    if U == 0:
+        return A.copy()
+    norm = np.abs(A).sum(axis=1).max(axis=1)
+    sq = np.ceil(np.log2(np.maximum(norm, 1e-300) / _EXPM_THETA)).clip(0).astype(int)
+    B = A * (0.5 ** sq)[:, None, None]
+    eye = np.eye(d)
+    E = eye + B / _EXPM_DEGREE
+    for k in range(_EXPM_DEGREE - 1, 0, -1):
+        E = eye + (B @ E) / k
+    for step in range(int(sq.max())):
+        sel = sq > step
+        E[sel] = E[sel] @ E[sel]
+    return E
+
+
 def floquet_multipliers(system, result, settings: HarmonicSettings = HarmonicSettings()
                         ) -> FloquetResult:
     """Floquet multipliers of MHB solutions (monodromy of the piecewise-linear history).
@@ -206,10 +237,10 @@ def floquet_multipliers(system, result, settings: HarmonicSettings = HarmonicSet
     uniq = code[first]
     up = uniq[:, 0].astype(int)
     ru = uniq[:, 1 + 2 * nb:]
-    T = _reset_matrices(system, np.where(ru < 0, np.nan, ru)) @ expm(
+    T = _reset_matrices(system, np.where(ru < 0, np.nan, ru)) @ _expm_stack(
         _state_matrices(system, minv, cd[up], uniq[:, 1:1 + nb],
                         uniq[:, 1 + nb:1 + 2 * nb].astype(bool), k1) * h[up, None, None])
-    steps = T[np.asarray(inv).ravel()].reshape(P, N, d, d)
+    which = np.asarray(inv).ravel().reshape(P, N)        # step matrix of each sample
     # Samples with a switch inside: sub-intervals in order of the switch times.
     sw_p, sw_j = np.nonzero((tau > 0.0).any(axis=2))
     ks, ss, dts, pts, mids, nsub = [], [], [], [], [], []
@@ -238,21 +269,24 @@ def floquet_multipliers(system, result, settings: HarmonicSettings = HarmonicSet
         nsub.append(order.size + 1)
     if nsub:
         pts = np.array(pts)
-        E = expm(_state_matrices(system, minv, cd[pts], np.array(ks), np.array(ss), k1)
+        E = _expm_stack(_state_matrices(system, minv, cd[pts], np.array(ks), np.array(ss), k1)
                  * (np.array(dts) * h[pts])[:, None, None])
         Rm = _reset_matrices(system, np.array(mids))
         Rend = _reset_matrices(system, reset[sw_p, sw_j])
+        Tsw = np.empty((len(nsub), d, d))
         e = m_ = 0
-        for q, (p, j) in enumerate(zip(sw_p.tolist(), sw_j.tolist())):
+        for q in range(len(nsub)):
             M_ = E[e]
             for i in range(nsub[q] - 1):
                 M_ = E[e + i + 1] @ (Rm[m_ + i] @ M_)
-            steps[p, j] = Rend[q] @ M_
+            Tsw[q] = Rend[q] @ M_
             e += nsub[q]
             m_ += nsub[q] - 1
+        which[sw_p, sw_j] = T.shape[0] + np.arange(len(nsub))
+        T = np.concatenate([T, Tsw])
     phi = np.broadcast_to(np.eye(d), (P, d, d)).copy()
     for j in range(N):
-        phi = steps[:, j] @ phi
+        phi = T[which[:, j]] @ phi
     mults, maxmod, lead = [], np.empty(P), np.empty(P, dtype=complex)
     for p in range(P):
         live = np.r_[np.ones(2 * n, dtype=bool), moving[p]]
