@@ -241,48 +241,43 @@ def floquet_multipliers(system, result, settings: HarmonicSettings = HarmonicSet
         _state_matrices(system, minv, cd[up], uniq[:, 1:1 + nb],
                         uniq[:, 1 + nb:1 + 2 * nb].astype(bool), k1) * h[up, None, None])
     which = np.asarray(inv).ravel().reshape(P, N)        # step matrix of each sample
-    # Samples with a switch inside: sub-intervals in order of the switch times.
+    # Samples with a switch inside: sub-intervals in order of the switch times, all such
+    # samples at once.  Sub-interval i has the first i switching bumps in their new state;
+    # samples with fewer switches than the most are padded with empty intervals (t = 1).
     sw_p, sw_j = np.nonzero((tau > 0.0).any(axis=2))
-    ks, ss, dts, pts, mids, nsub = [], [], [], [], [], []
-    for p, j in zip(sw_p.tolist(), sw_j.tolist()):
-        jp = j - 1
-        kp, sp, rp, tp = keff[p], stuck[p], reset[p], tau[p]
-        order = np.argsort(tp[j])
-        order = order[tp[j, order] > 0.0]
-        k_now, s_now = kp[jp].copy(), sp[jp].copy()
-        nsw = ~(tp[j] > 0.0)                 # bumps already in their new state
-        k_now[nsw], s_now[nsw] = kp[j, nsw], sp[j, nsw]
-        t0 = 0.0
-        for b_ in order:
-            ks.append(k_now.copy())
-            ss.append(s_now.copy())
-            dts.append(tp[j, b_] - t0)
-            r_mid = np.full(nb, np.nan)
-            r_mid[b_] = rp[jp, b_]
-            mids.append(r_mid)
-            t0 = tp[j, b_]
-            k_now[b_], s_now[b_] = kp[j, b_], sp[j, b_]
-        ks.append(k_now)
-        ss.append(s_now)
-        dts.append(1.0 - t0)
-        pts.extend([p] * (order.size + 1))
-        nsub.append(order.size + 1)
-    if nsub:
-        pts = np.array(pts)
-        E = _expm_stack(_state_matrices(system, minv, cd[pts], np.array(ks), np.array(ss), k1)
-                 * (np.array(dts) * h[pts])[:, None, None])
-        Rm = _reset_matrices(system, np.array(mids))
-        Rend = _reset_matrices(system, reset[sw_p, sw_j])
-        Tsw = np.empty((len(nsub), d, d))
-        e = m_ = 0
-        for q in range(len(nsub)):
-            M_ = E[e]
-            for i in range(nsub[q] - 1):
-                M_ = E[e + i + 1] @ (Rm[m_ + i] @ M_)
-            Tsw[q] = Rend[q] @ M_
-            e += nsub[q]
-            m_ += nsub[q] - 1
-        which[sw_p, sw_j] = T.shape[0] + np.arange(len(nsub))
+    if sw_p.size:
+        tp = tau[sw_p, sw_j]                                   # (G, nb)
+        on = tp > 0.0
+        c = on.sum(axis=1)
+        cmax = int(c.max())
+        k_prev, k_new = keff[sw_p, sw_j - 1], keff[sw_p, sw_j]
+        s_prev, s_new = stuck[sw_p, sw_j - 1], stuck[sw_p, sw_j]
+        r_prev = reset[sw_p, sw_j - 1]
+        order = np.argsort(np.where(on, tp, np.inf), axis=1)[:, :cmax]     # (G, cmax)
+        G = sw_p.size
+        rows = np.arange(G)
+        real = np.arange(cmax)[None, :] < c[:, None]
+        t_sw = np.where(real, tp[rows[:, None], order], 1.0)
+        dt = np.diff(np.concatenate([np.zeros((G, 1)), t_sw, np.ones((G, 1))], axis=1), axis=1)
+        ksub = np.repeat(np.where(on, k_prev, k_new)[:, None], cmax + 1, axis=1)
+        ssub = np.repeat(np.where(on, s_prev, s_new)[:, None], cmax + 1, axis=1)
+        mid = np.full((G, max(cmax, 1), nb), np.nan)
+        for i in range(1, cmax + 1):
+            g = np.flatnonzero(c >= i)
+            bb = order[g, i - 1]
+            ksub[g, i:, bb] = k_new[g, bb][:, None]
+            ssub[g, i:, bb] = s_new[g, bb][:, None]
+            mid[g, i - 1, bb] = r_prev[g, bb]
+        pts = np.repeat(sw_p, cmax + 1)
+        E = _expm_stack(_state_matrices(system, minv, cd[pts], ksub.reshape(-1, nb),
+                                        ssub.reshape(-1, nb), k1)
+                        * (dt.ravel() * h[pts])[:, None, None]).reshape(G, cmax + 1, d, d)
+        Rm = _reset_matrices(system, mid.reshape(-1, nb)).reshape(G, -1, d, d)
+        M_ = E[:, 0]
+        for i in range(1, cmax + 1):
+            M_ = E[:, i] @ (Rm[:, i - 1] @ M_)
+        Tsw = _reset_matrices(system, reset[sw_p, sw_j]) @ M_
+        which[sw_p, sw_j] = T.shape[0] + rows
         T = np.concatenate([T, Tsw])
     phi = np.broadcast_to(np.eye(d), (P, d, d)).copy()
     for j in range(N):
