@@ -38,6 +38,7 @@ from scipy.linalg import expm
 
 from ..model.forcelaw import play
 from .fourier import _basis
+from .rotor_hb import _distinct
 from .settings import HarmonicSettings
 
 __all__ = ["FloquetResult", "floquet_multipliers", "STABILITY_MARGIN"]
@@ -107,8 +108,9 @@ def _bump_states(system, Q, settings):
     reset = np.empty((P, N, nb))
     tau = np.zeros((P, N, nb))
     for mdl, idx, D, x0 in system._groups:
-        X = np.einsum("bi,pij->pbj", D, Q)
-        X[:, :, 0] += x0
+        first, inverse, _ = _distinct(D, x0)        # bumps with the same tip motion: once
+        X = np.einsum("bi,pij->pbj", D[first], Q)
+        X[:, :, 0] += x0[first]
         x = b.E @ X.reshape(-1, X.shape[-1]).T                 # (N, B)
         st = play(mdl, np.tile(x, (s + 1, 1)), np.zeros(x.shape[1]), sources=True,
                   time_axis=0, tail=N)
@@ -129,7 +131,7 @@ def _bump_states(system, Q, settings):
         tt = np.where(stkp & slide, t_slide, np.where(posp != pos, t_cross, 0.0))
         tt = np.clip(np.nan_to_num(tt), 0.0, 1.0)
         for arr, val in ((keff, k), (stuck, stk), (reset, rs), (tau, tt)):
-            arr[:, :, idx] = val.reshape(N, P, idx.size).transpose(1, 0, 2)
+            arr[:, :, idx] = val.reshape(N, P, first.size)[:, :, inverse].transpose(1, 0, 2)
     moving = ~stuck.all(axis=1)
     return keff, stuck, reset, tau, moving
 
