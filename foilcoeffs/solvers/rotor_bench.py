@@ -3,16 +3,22 @@
 The case: a rigid 15 kg rotor on two rings of 4 Swanson bumps (nominal
 bump, 100 N midpoint preload per bump), a 300 N*s/m linear damper (so the
 stuck, linear regime settles in time integration too), unbalance
-``m e = 3e-4 kg*m``, 171 speeds from 100 to 900 rad/s.  Rows:
+``m e = 3e-4 kg*m``, 171 speeds from 100 to 900 rad/s.  Rows, each beside a
+baseline measured in the same process:
 
-* MHB, 4 harmonics, natural continuation over the 171 speeds (pts/s), with
-  and without Floquet stability;
-* time integration of the same 171 speeds (every bump's exact force law),
-  at the step and run length that reach the accuracy of 4-harmonic MHB
-  against a 16-harmonic reference, vectorised over speeds and one speed at
-  a time;
+* MHB natural continuation with the fewest harmonics whose largest amplitude
+  error over the speeds is within :data:`ACCURACY` (0.5 %), beside the
+  cheapest time integration of the 171 speeds (every bump's exact force law,
+  vectorised over speeds) within the same 0.5 % with every speed settled,
+  and beside that time integration run one speed at a time;
+* the 4-harmonic MHB sweep the issue names, beside the cheapest time
+  integration within its own (larger) error;
+* the sweep beside the plain one-point-at-a-time loop it replaces (same
+  result), and with Floquet stability at every point;
 * the self-consistent equivalent linearisation (closed-form loop
-  coefficients, circular orbit, amplitude scan) over the same speeds.
+  coefficients, circular orbit, amplitude scan) beside the MHB sweep;
+* (full run only) the same rotor without its damper, where time integration
+  settles only where some bump slides.
 
 Accuracy is stated against a 16-harmonic MHB reference computed in the same
 run.  The plain-matrix set-up lives here (solvers layer) so that
@@ -192,8 +198,8 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
 
     def mhb_name(h, extra=""):
         r = mhb[h]
-        return (f"rotor MHB sweep, 2 rings x 4 bumps, {n} speeds, {h} harmonics{extra} (max error "
-                f"{100 * r['error']:.2f} %, 95th pct {100 * r['p95']:.2f} %)")
+        return (f"rotor MHB sweep (2 x 4 bumps), {n} speeds, {h} harmonics{extra}: max error "
+                f"{100 * r['error']:.2f} %, 95th pct {100 * r['p95']:.2f} %")
 
     def rate(h):
         return mhb[h]["ok"] / mhb[h]["time"]
@@ -202,7 +208,7 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
         return run["settled"] / run["time"]
 
     if ti_acc is not None:
-        rows.append(_row(mhb_name(h_acc, ", fewest within 0.5 %"), rate(h_acc), "pts/s",
+        rows.append(_row(mhb_name(h_acc, " (fewest within 0.5 %)"), rate(h_acc), "pts/s",
                          ti_rate(ti_acc), "cheapest also within 0.5 %: " + ti_name(ti_acc), ">= 100x"))
         rows[-1].update(error=mhb[h_acc]["error"], baseline_error=ti_acc["error"], harmonics=h_acc,
                         baseline_settled=ti_acc["settled"], role="headline")
@@ -217,11 +223,11 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
                          "speed at a time", rate(h_acc), "pts/s", single,
                          f"the same time integration per speed ({pick.size} speeds timed)", ">= 100x"))
     else:
-        rows.append(_row(mhb_name(h_acc, ", fewest within 0.5 %"), rate(h_acc), "pts/s", None,
+        rows.append(_row(mhb_name(h_acc, " (fewest within 0.5 %)"), rate(h_acc), "pts/s", None,
                          "no time-integration setting tried reached this accuracy: "
                          + ti_name(ti_runs[-1])))
     if h_acc != 4:
-        rows.append(_row("  " + mhb_name(4, " (the issue's row)"), rate(4), "pts/s",
+        rows.append(_row("  " + mhb_name(4, " (issue's row)"), rate(4), "pts/s",
                          None if ti4 is None else ti_rate(ti4),
                          "cheapest within its error: " + ti_name(ti4) if ti4 is not None else
                          "no time-integration run tried was as accurate with every speed settled"))
