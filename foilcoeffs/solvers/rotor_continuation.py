@@ -3,7 +3,9 @@
 :func:`rotor_sweep` is natural continuation: each frequency starts from the
 solution at the previous one (extrapolated along the secant of the last two),
 and a point that fails is retried from the linearised guesses of
-:func:`foilcoeffs.solvers.rotor_hb.linear_guess`.
+:func:`foilcoeffs.solvers.rotor_hb.linear_guess`.  It is computed by
+:func:`foilcoeffs.solvers.rotor_natural.natural_sweep`: segments of the sweep
+side by side, checked against that rule (same result, fewer solver calls).
 
 :func:`rotor_arclength` follows the response curve in arclength through
 turning points.  The unknowns are the scaled harmonics and the frequency;
