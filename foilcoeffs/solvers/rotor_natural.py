@@ -214,15 +214,25 @@ def natural_sweep(system, excitation, w, s, settings, lanes: int = LANES):
     w_k = w[bounds[:-1]]
     s_k = None if s is None else s[bounds[:-1]]
     for k, b in enumerate(bounds[:-1]):
-        q, r, it = _step(system, excitation, w_k, s_k, spec, [k], [hist])
+        # The first is point 0 by the rule itself (full budget): segment 0 starts with it.
+        q, r, it = _step(system, excitation, w_k, s_k, settings if k == 0 else spec, [k], [hist])
+        if k == 0:
+            first = (q, r, it)
         pred[k] = q[0]
-        its[b] += it[0]
+        its[b] += it[0] if k else 0
         hist = _push(hist, w_k[k], q[0], r[0] <= tol)
     for t in range(int(np.diff(bounds).max())):
         lane = np.flatnonzero(bounds[:-1] + t < bounds[1:])
         pts = bounds[lane] + t
-        q, r, it = _step(system, excitation, w, s, spec if t == 0 else settings, pts,
-                         [hists[k] for k in lane], pred[lane] if t == 0 else None)
+        if t == 0:
+            # Segment 0 starts by the rule itself (full budget, linear guess), as the plain
+            # loop does; the other segments from their speculative predictors (checked below).
+            q, r, it = first
+            q2, r2, it2 = _step(system, excitation, w, s, spec, pts[1:], [[]] * (lane.size - 1),
+                                pred[lane[1:]])
+            q, r, it = np.concatenate([q, q2]), np.concatenate([r, r2]), np.concatenate([it, it2])
+        else:
+            q, r, it = _step(system, excitation, w, s, settings, pts, [hists[k] for k in lane])
         Q[pts], res[pts] = q, r
         its[pts] += it
         for j, k in enumerate(lane):
