@@ -231,6 +231,13 @@ def natural_sweep(system, excitation, w, s, settings, lanes: int = LANES):
             q2, r2, it2 = _step(system, excitation, w, s, spec, pts[1:], [[]] * (lane.size - 1),
                                 pred[lane[1:]])
             q, r, it = np.concatenate([q, q2]), np.concatenate([r, r2]), np.concatenate([it, it2])
+        elif t == 1 and lane.size > 1:
+            # The second points of segments 1, 2, ... are checked below as well: capped too,
+            # so a hard point (a jump) costs the full budget once, in the check.
+            q, r, it = _step(system, excitation, w, s, settings, pts[:1], [hists[0]])
+            q2, r2, it2 = _step(system, excitation, w, s, spec, pts[1:],
+                                [hists[k] for k in lane[1:]])
+            q, r, it = np.concatenate([q, q2]), np.concatenate([r, r2]), np.concatenate([it, it2])
         else:
             q, r, it = _step(system, excitation, w, s, settings, pts, [hists[k] for k in lane])
         Q[pts], res[pts] = q, r
