@@ -11,10 +11,13 @@ sweep follows.
 :func:`natural_sweep` follows the same rule with far fewer Python-level
 solves.  The sweep is cut into ``lanes`` contiguous segments that are
 continued side by side, one batched solve per step for all segments (the
-AFT then runs on every segment's bumps at once).  Segment ``k > 0`` starts
-from the linear guess, not from the end of segment ``k - 1``, so its first
-two points are checked afterwards, again batched over the segments: each is
-re-solved by the rule from the two converged points before it.  If both
+AFT then runs on every segment's bumps at once).  Segment 0 starts by the
+rule itself.  Segment ``k > 0`` starts from a predictor (the rule applied
+along the segments' first points alone, with a capped Newton budget), not
+from the end of segment ``k - 1``, so its first two points (solved with the
+capped budget too) are checked afterwards, again batched over the segments:
+each is re-solved by the rule, with the full budget, from the two converged
+points before it.  If both
 re-solves converge and agree with the segment's points to
 :data:`BRANCH_RTOL`, the rest of the segment is what the plain loop gives
 (by induction: every later point had the same predictor).  Where a check
@@ -42,14 +45,15 @@ __all__ = ["natural_sweep", "BRANCH_RTOL", "LANES"]
 BRANCH_RTOL = 1e-6
 
 #: Default number of segments continued side by side.  Each step then runs
-#: the AFT on ``8 LANES`` bump histories for 8 bumps, where the batched AFT is
-#: past its fixed per-call cost, while the 2 (LANES - 1) checked points stay a
-#: small part of the sweep.
+#: the AFT on ``LANES`` times the distinct bump histories (64 for the bench
+#: rotor's two identical 4-bump rings), past most of its fixed per-call cost,
+#: while the 2 (LANES - 1) checked points stay a small part of a 171-point
+#: sweep (measured on it: 16 beat 8 and 32).
 LANES = 16
 
-#: Newton iterations allowed to the speculative solves (the segments' first
-#: points and their predictors); a point still unconverged then fails its
-#: check and is re-solved by the plain loop with the full budget.
+#: Newton iterations allowed to the speculative solves (the predictors and the
+#: first two points of segments 1, 2, ...); a point still unconverged then
+#: fails its check and is re-solved by the rule with the full budget, once.
 _SPECULATIVE_ITERATIONS = 8
 
 #: Fewest points per segment (shorter sweeps use fewer segments).
