@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from foilcoeffs import BumpModel, HarmonicSettings
+from foilcoeffs import BumpModel, HarmonicSettings, ParameterError
 from foilcoeffs.solvers.floquet import _floquet_reference, floquet_multipliers
 from foilcoeffs.solvers.rotor_bench import ACCURACY, bench_rotor, rotor_mhb_bench
 from foilcoeffs.solvers.rotor_continuation import rotor_sweep
@@ -148,3 +148,9 @@ def test_bench_rows_present_finite_and_paired():
     head = next(r for r in rows if r.get("role") == "headline")
     assert head["error"] <= ACCURACY and head["baseline_error"] <= ACCURACY
     assert head["baseline_settled"] == 12
+
+
+def test_bad_lanes_raise_naming_the_field():
+    system, ex = bench_rotor()
+    with pytest.raises(ParameterError, match="lanes"):
+        rotor_sweep(system, ex, [300.0, 400.0], lanes=0, stability=False)
