@@ -38,6 +38,7 @@ from scipy.linalg import expm
 
 from ..model.forcelaw import play
 from .fourier import _basis
+from .rotor_hb import _distinct
 from .settings import HarmonicSettings
 
 __all__ = ["FloquetResult", "floquet_multipliers", "STABILITY_MARGIN"]
@@ -107,8 +108,9 @@ def _bump_states(system, Q, settings):
     reset = np.empty((P, N, nb))
     tau = np.zeros((P, N, nb))
     for mdl, idx, D, x0 in system._groups:
-        X = np.einsum("bi,pij->pbj", D, Q)
-        X[:, :, 0] += x0
+        first, inverse, _ = _distinct(D, x0)        # bumps with the same tip motion: once
+        X = np.einsum("bi,pij->pbj", D[first], Q)
+        X[:, :, 0] += x0[first]
         x = b.E @ X.reshape(-1, X.shape[-1]).T                 # (N, B)
         st = play(mdl, np.tile(x, (s + 1, 1)), np.zeros(x.shape[1]), sources=True,
                   time_axis=0, tail=N)
@@ -129,7 +131,7 @@ def _bump_states(system, Q, settings):
         tt = np.where(stkp & slide, t_slide, np.where(posp != pos, t_cross, 0.0))
         tt = np.clip(np.nan_to_num(tt), 0.0, 1.0)
         for arr, val in ((keff, k), (stuck, stk), (reset, rs), (tau, tt)):
-            arr[:, :, idx] = val.reshape(N, P, idx.size).transpose(1, 0, 2)
+            arr[:, :, idx] = val.reshape(N, P, first.size)[:, :, inverse].transpose(1, 0, 2)
     moving = ~stuck.all(axis=1)
     return keff, stuck, reset, tau, moving
 
@@ -163,9 +165,140 @@ def _reset_matrices(system, r):
     return R
 
 
+#: Scaled Taylor exponential of :func:`_expm_stack`: the matrices are scaled by
+#: ``2^-s`` to a 1-norm of at most ``_EXPM_THETA``, where the degree-13 remainder
+#: ``theta^14 / 14!`` is 7e-16, then squared back ``s`` times.
+_EXPM_THETA = 0.5
+_EXPM_DEGREE = 13
+
+
+def _expm_stack(A):
+    """Matrix exponentials of a stack ``A`` (U, d, d), batched (scaling and squaring).
+
+    ``scipy.linalg.expm`` takes a stack too but runs its Pade selection per
+    matrix in Python; here every step is one batched product.  The matrices
+    are the sample-length flows ``A_j h`` of the piecewise-linear history:
+    a few thousand small ones per sweep.
+    """
+    U, d, _ = A.shape
+    if U == 0:
+        return A.copy()
+    norm = np.abs(A).sum(axis=1).max(axis=1)
+    sq = np.ceil(np.log2(np.maximum(norm, 1e-300) / _EXPM_THETA)).clip(0).astype(int)
+    B = A * (0.5 ** sq)[:, None, None]
+    eye = np.eye(d)
+    E = eye + B / _EXPM_DEGREE
+    for k in range(_EXPM_DEGREE - 1, 0, -1):
+        E = eye + (B @ E) / k
+    for step in range(int(sq.max())):
+        sel = sq > step
+        E[sel] = E[sel] @ E[sel]
+    return E
+
+
 def floquet_multipliers(system, result, settings: HarmonicSettings = HarmonicSettings()
                         ) -> FloquetResult:
     """Floquet multipliers of MHB solutions (monodromy of the piecewise-linear history).
+
+    Batched over points: the matrix exponentials of every point's distinct
+    states and of the sub-intervals of the samples with a switch inside are
+    taken in one stacked call, and the period products advance all points
+    together.  :func:`_floquet_reference` is the point-by-point form.
+
+    Parameters
+    ----------
+    system : RotorSystem
+    result : RotorHBResult
+        Solutions (``coefficients``, ``omega``, ``speed``) at the harmonics of
+        ``settings``.
+    settings : HarmonicSettings
+        ``samples`` and ``settle_cycles`` set the AFT history used.
+
+    Returns
+    -------
+    FloquetResult
+    """
+    Q = result.coefficients
+    P, n, _ = Q.shape
+    nb = len(system.bumps)
+    keff, stuck, reset, tau, moving = _bump_states(system, Q, settings)
+    k1 = np.array([bb.model.k1 for bb in system.bumps])
+    minv = np.linalg.inv(system.mass)
+    N = settings.samples
+    d = 2 * n + nb
+    h = 2.0 * np.pi / (np.asarray(result.omega, dtype=float) * N)
+    cd = np.broadcast_to(system.damping, (P, n, n)) + (
+        0.0 if system.gyroscopic is None else
+        np.asarray(result.speed, dtype=float)[:, None, None] * system.gyroscopic[None])
+    # Distinct states per point (the point index is part of the key: h and cd differ).
+    code = np.concatenate([np.broadcast_to(np.arange(P, dtype=float)[:, None, None], (P, N, 1)),
+                           keff, stuck, np.nan_to_num(reset, nan=-1.0)], axis=2).reshape(P * N, -1)
+    code = np.ascontiguousarray(code) + 0.0          # -0.0 -> 0.0 for the byte key
+    key = code.view(np.dtype((np.void, code.itemsize * code.shape[1]))).ravel()
+    _, first, inv = np.unique(key, return_index=True, return_inverse=True)
+    uniq = code[first]
+    up = uniq[:, 0].astype(int)
+    ru = uniq[:, 1 + 2 * nb:]
+    T = _reset_matrices(system, np.where(ru < 0, np.nan, ru)) @ _expm_stack(
+        _state_matrices(system, minv, cd[up], uniq[:, 1:1 + nb],
+                        uniq[:, 1 + nb:1 + 2 * nb].astype(bool), k1) * h[up, None, None])
+    which = np.asarray(inv).ravel().reshape(P, N)        # step matrix of each sample
+    # Samples with a switch inside: sub-intervals in order of the switch times, all such
+    # samples at once.  Sub-interval i has the first i switching bumps in their new state;
+    # samples with fewer switches than the most are padded with empty intervals (t = 1).
+    sw_p, sw_j = np.nonzero((tau > 0.0).any(axis=2))
+    if sw_p.size:
+        tp = tau[sw_p, sw_j]                                   # (G, nb)
+        on = tp > 0.0
+        c = on.sum(axis=1)
+        cmax = int(c.max())
+        k_prev, k_new = keff[sw_p, sw_j - 1], keff[sw_p, sw_j]
+        s_prev, s_new = stuck[sw_p, sw_j - 1], stuck[sw_p, sw_j]
+        r_prev = reset[sw_p, sw_j - 1]
+        order = np.argsort(np.where(on, tp, np.inf), axis=1)[:, :cmax]     # (G, cmax)
+        G = sw_p.size
+        rows = np.arange(G)
+        real = np.arange(cmax)[None, :] < c[:, None]
+        t_sw = np.where(real, tp[rows[:, None], order], 1.0)
+        dt = np.diff(np.concatenate([np.zeros((G, 1)), t_sw, np.ones((G, 1))], axis=1), axis=1)
+        ksub = np.repeat(np.where(on, k_prev, k_new)[:, None], cmax + 1, axis=1)
+        ssub = np.repeat(np.where(on, s_prev, s_new)[:, None], cmax + 1, axis=1)
+        mid = np.full((G, max(cmax, 1), nb), np.nan)
+        for i in range(1, cmax + 1):
+            g = np.flatnonzero(c >= i)
+            bb = order[g, i - 1]
+            ksub[g, i:, bb] = k_new[g, bb][:, None]
+            ssub[g, i:, bb] = s_new[g, bb][:, None]
+            mid[g, i - 1, bb] = r_prev[g, bb]
+        pts = np.repeat(sw_p, cmax + 1)
+        E = _expm_stack(_state_matrices(system, minv, cd[pts], ksub.reshape(-1, nb),
+                                        ssub.reshape(-1, nb), k1)
+                        * (dt.ravel() * h[pts])[:, None, None]).reshape(G, cmax + 1, d, d)
+        Rm = _reset_matrices(system, mid.reshape(-1, nb)).reshape(G, -1, d, d)
+        M_ = E[:, 0]
+        for i in range(1, cmax + 1):
+            M_ = E[:, i] @ (Rm[:, i - 1] @ M_)
+        Tsw = _reset_matrices(system, reset[sw_p, sw_j]) @ M_
+        which[sw_p, sw_j] = T.shape[0] + rows
+        T = np.concatenate([T, Tsw])
+    phi = np.broadcast_to(np.eye(d), (P, d, d)).copy()
+    for j in range(N):
+        phi = T[which[:, j]] @ phi
+    mults, maxmod, lead = [], np.empty(P), np.empty(P, dtype=complex)
+    for p in range(P):
+        live = np.r_[np.ones(2 * n, dtype=bool), moving[p]]
+        mu = np.linalg.eigvals(phi[p][np.ix_(live, live)])
+        mults.append(mu)
+        i = int(np.argmax(np.abs(mu)))
+        maxmod[p] = np.abs(mu[i])
+        lead[p] = mu[i]
+    return FloquetResult(mults, maxmod, maxmod <= 1.0 + STABILITY_MARGIN, lead,
+                         np.abs(maxmod - 1.0) <= STABILITY_MARGIN)
+
+
+def _floquet_reference(system, result, settings: HarmonicSettings = HarmonicSettings()
+                       ) -> FloquetResult:
+    """Point-by-point form of :func:`floquet_multipliers` (kept as its test oracle).
 
     Parameters
     ----------
