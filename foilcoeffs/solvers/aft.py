@@ -294,10 +294,10 @@ def _jacobian(model, b: _Basis, z, x, x2, state, moved, pos, sliding, settings):
     start[1:] &= ~r[:-1]
     end = r.copy()
     end[:-1] &= ~r[1:]
-    js, bs = np.nonzero(start)
-    je, be = np.nonzero(end)
-    o_s, o_e = np.lexsort((js, bs)), np.lexsort((je, be))
-    js, bs, je = js[o_s], bs[o_s], je[o_e]
+    # Stretches column by column, in time order within a column: the C-order
+    # nonzero of the (B, N) views (what a lexsort by (column, sample) gives).
+    bs, js = np.nonzero(start.T)
+    je = np.nonzero(end.T)[1]
     src = js - 1
     slope = c_move[np.maximum(src, 0), bs]
     first = js == 0

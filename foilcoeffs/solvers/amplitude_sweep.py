@@ -28,7 +28,7 @@ from ..model.forcelaw import BumpModel
 from .aft import _fd_jacobian, aft
 from .fourier import _basis, inertia_diagonal
 from .guesses import amplitude_initial_guess
-from .harmonic import _solve, _summaries, solve_amplitude_batch
+from .harmonic import _extremes, _solve, _summaries, solve_amplitude_batch
 from .settings import HarmonicSettings
 from .solutions import BatchSolution
 
@@ -50,32 +50,6 @@ _INIT, _LS = 0, 1
 #: Line-search trials per Newton iteration (full step and 8 halvings), as in
 #: :func:`foilcoeffs.solvers.harmonic._newton`.
 _LINE_SEARCH = 9
-
-
-def _extremes(b, z, xt):
-    """``_peak(b, z, x)`` and ``_peak(b, -z, -x)`` from time-major samples ``xt`` (N, B).
-
-    The same operations on the same numbers as :func:`foilcoeffs.solvers.fourier._peak`
-    (negation is exact), read along the contiguous axis.
-    """
-    N, B = xt.shape
-    cols = np.arange(B)
-    n = (z.shape[1] - 1) // 2
-    k = np.arange(1, n + 1)
-    out = []
-    for j, zz, sgn in ((np.argmax(xt, axis=0), z, 1.0), (np.argmin(xt, axis=0), -z, -1.0)):
-        xm, x0, xp = xt[(j - 1) % N, cols], xt[j, cols], xt[(j + 1) % N, cols]
-        if sgn < 0.0:
-            xm, x0, xp = -xm, -x0, -xp
-        den = xm - 2.0 * x0 + xp
-        d = np.where(den < 0.0, 0.5 * (xm - xp) / np.where(den < 0.0, den, -1.0), 0.0)
-        th = b.theta[j] + np.clip(d, -0.5, 0.5) * (2.0 * np.pi / N)
-        row = np.empty_like(zz)
-        row[:, 0] = 1.0
-        row[:, 1::2] = np.cos(th[:, None] * k)
-        row[:, 2::2] = np.sin(th[:, None] * k)
-        out.append((np.einsum("bm,bm->b", row, zz), row))
-    return out
 
 
 def _unknowns_of(z, excitation):

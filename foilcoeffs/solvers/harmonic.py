@@ -42,7 +42,7 @@ import numpy as np
 
 from .. import _validate as _v
 from .aft import AFTResult, _fd_jacobian, aft, residual
-from .fourier import _basis, _peak, coefficient_names, half_range, inertia_diagonal, synthesize
+from .fourier import _basis, coefficient_names, half_range, inertia_diagonal, synthesize
 from ..errors import ConvergenceWarning, ParameterError
 from ..model.forcelaw import BumpModel
 from .guesses import amplitude_initial_guess, describing_function_guess, stuck_guess
@@ -150,12 +150,38 @@ def _solve(J, rhs):
         return np.stack([np.linalg.lstsq(j, r, rcond=None)[0] for j, r in zip(J, rhs)])
 
 
+def _extremes(b, z, xt):
+    """``_peak(b, z, x)`` and ``_peak(b, -z, -x)`` from time-major samples ``xt`` (N, B).
+
+    The same operations on the same numbers as :func:`foilcoeffs.solvers.fourier._peak`
+    (negation is exact), read along the contiguous axis.
+    """
+    N, B = xt.shape
+    cols = np.arange(B)
+    n = (z.shape[1] - 1) // 2
+    k = np.arange(1, n + 1)
+    out = []
+    for j, zz, sgn in ((np.argmax(xt, axis=0), z, 1.0), (np.argmin(xt, axis=0), -z, -1.0)):
+        xm, x0, xp = xt[(j - 1) % N, cols], xt[j, cols], xt[(j + 1) % N, cols]
+        if sgn < 0.0:
+            xm, x0, xp = -xm, -x0, -xp
+        den = xm - 2.0 * x0 + xp
+        d = np.where(den < 0.0, 0.5 * (xm - xp) / np.where(den < 0.0, den, -1.0), 0.0)
+        th = b.theta[j] + np.clip(d, -0.5, 0.5) * (2.0 * np.pi / N)
+        row = np.empty_like(zz)
+        row[:, 0] = 1.0
+        row[:, 1::2] = np.cos(th[:, None] * k)
+        row[:, 2::2] = np.sin(th[:, None] * k)
+        out.append((np.einsum("bm,bm->b", row, zz), row))
+    return out
+
+
 def _summaries(model, settings, z, omega, mass, f0, f1, res, its, excitation=None):
     b = _basis(settings.harmonics, settings.samples)
     out = aft(model, z, settings, jacobian=False)
-    hi, _ = _peak(b, z, out.x1)
-    lo, _ = _peak(b, -z, -out.x1)
-    lift = (out.x1 <= 0.0).any(axis=1) | (-lo <= 0.0)
+    xt, x2t = out.x1.T, out.x2.T        # time-major (N, B): reductions read contiguous rows
+    (hi, _), (lo, _) = _extremes(b, z, xt)
+    lift = (xt <= 0.0).any(axis=0) | (-lo <= 0.0)
     phase = np.degrees(np.arctan2(z[:, 2], z[:, 1]))
     if excitation is not None:
         phase = phase - np.degrees(np.arctan2(excitation[:, 1], excitation[:, 0]))
@@ -163,7 +189,7 @@ def _summaries(model, settings, z, omega, mass, f0, f1, res, its, excitation=Non
     return BatchSolution(
         coefficients=z, force_coefficients=out.G, omega=omega, mass=mass, static_load=f0,
         dynamic_load=f1, amplitude=0.5 * (hi + lo),
-        friction_amplitude=0.5 * (out.x2.max(axis=1) - out.x2.min(axis=1)),
+        friction_amplitude=0.5 * (x2t.max(axis=0) - x2t.min(axis=0)),
         phase_deg=phase, residual=res, converged=res <= settings.tolerance, lift_off=lift,
         stuck=~out.sliding, iterations=its, excitation=excitation,
         truncation_error=np.full(z.shape[0], np.nan),
@@ -462,8 +488,7 @@ def solve_amplitude_batch(model: BumpModel, mass, static_load, amplitude, omega,
         r[:, 0] -= f0[idx]
         r[:, 1] -= y[:, -2]
         r[:, 2] -= y[:, -1]
-        hi, rhi = _peak(b, z, out.x1)
-        lo, rlo = _peak(b, -z, -out.x1)
+        (hi, rhi), (lo, rlo) = _extremes(b, z, out.x1.T)
         r[:, size] = (0.5 * (hi + lo) - a[idx]) * model.k1
         if not jac:
             return r, None
