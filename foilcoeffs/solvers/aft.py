@@ -282,7 +282,8 @@ def _jacobian(model, b: _Basis, z, x, x2, state, moved, pos, sliding, settings):
     c_move = np.where(up, cl, cu)
     c_move *= moved & pos
     Qt, T = _product_map((m - 1) // 2, N)
-    w = k1 * (pos - c_move)
+    w = np.subtract(pos, c_move)
+    w *= k1
     J = ((Qt @ w).T @ T).reshape(B, m * m)
     # Samples stuck in contact depend on x1 at the move that set their x2:
     # one rank-one term per stretch of them.  A stretch starting at sample
@@ -294,10 +295,10 @@ def _jacobian(model, b: _Basis, z, x, x2, state, moved, pos, sliding, settings):
     start[1:] &= ~r[:-1]
     end = r.copy()
     end[:-1] &= ~r[1:]
-    # Stretches column by column, in time order within a column: the C-order
-    # nonzero of the (B, N) views (what a lexsort by (column, sample) gives).
-    bs, js = np.nonzero(start.T)
-    je = np.nonzero(end.T)[1]
+    # Stretches column by column, in time order within a column (what a
+    # lexsort by (column, sample) gives): flat indices of (B, N) copies.
+    bs, js = np.divmod(np.flatnonzero(start.T.copy()), N)
+    je = np.flatnonzero(end.T.copy()) % N
     src = js - 1
     slope = c_move[np.maximum(src, 0), bs]
     first = js == 0
