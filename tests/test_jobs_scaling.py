@@ -74,8 +74,8 @@ def test_retained_heap_removes_page_faults_and_nests():
         faults()                             # the first allocation grows the heap
         inside = faults()
     assert chunks._heap_depth == 0
-    assert outside >= ALLOCATIONS * BIG_WORDS * 8 // 4096 // 2
-    assert inside <= FAULT_RATIO_MAX * outside
+    assert outside >= ALLOCATIONS            # each fresh mapping faults (pages or huge pages)
+    assert inside <= FAULT_RATIO_MAX * outside, (inside, outside)
 
 
 def test_chunk_on_retained_heap_is_bit_identical():
