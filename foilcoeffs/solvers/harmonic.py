@@ -108,9 +108,9 @@ def _newton(fun: Callable, y0: np.ndarray, scale: np.ndarray, settings: Harmonic
         step = _solve(J[a], -r[a])
         alpha = np.ones(a.size)
         todo = np.arange(a.size)
-        y_new = y[a].copy()
-        r_new = np.empty_like(r[a])
-        J_new = np.empty_like(J[a])
+        y_new = y[a]                                   # fancy indexing: a copy
+        r_new = np.empty((a.size,) + r.shape[1:])
+        J_new = np.empty((a.size,) + J.shape[1:])      # no gather of J[a] just for its shape
         res_new = np.empty(a.size)
         for _ls in range(9):
             cand = y[a[todo]] + alpha[todo, None] * step[todo]
