@@ -48,7 +48,7 @@ from ..errors import ConvergenceWarning
 from ..model.forcelaw import BumpModel
 from .grid import TableGrid
 from ..solvers.harmonic import HarmonicSettings
-from .chunks import _DTYPES, _FIELDS, _retained_heap, _single_blas_thread, _solve_chunk
+from .chunks import _DTYPES, _FIELDS, _single_blas_thread, _solve_chunk
 from .storage import atomic_write
 
 __all__ = ["build_table", "cross_check", "METHODS"]
@@ -197,9 +197,8 @@ def build_table(model: BumpModel, frequency_hz, amplitude_m, static_load_n, meth
             for i, fut in futures:
                 finish(i, fut.result())
     else:
-        with _retained_heap():           # one heap for all chunks, trimmed at the end
-            for a in args:
-                finish(a[0], _solve_chunk(*a[1:]))
+        for a in args:
+            finish(a[0], _solve_chunk(*a[1:]))
     bar.close()
 
     for i, (a0, a1, s0, s1) in enumerate(chunks):

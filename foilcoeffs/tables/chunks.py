@@ -5,16 +5,13 @@ A chunk is an (amplitude block x load block) over all frequencies.
 rounding does not depend on the executor; massless chunks are one batched
 solve (large ones warm-started by :func:`_massless_solve`), chunks with a
 mass continue every (amplitude, load) pair along frequency.
-:func:`_single_blas_thread` is the initializer of ``jobs`` worker processes;
-:func:`_retained_heap` keeps freed memory in the C heap while chunks run.
+:func:`_single_blas_thread` is the initializer of ``jobs`` worker processes.
 """
 
 from __future__ import annotations
 
-import ctypes
 import os
 import warnings
-from contextlib import contextmanager
 from dataclasses import replace
 
 import numpy as np
@@ -42,71 +39,17 @@ _BLAS_THREAD_VARS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS
 
 
 def _single_blas_thread():
-    """Worker initializer: one BLAS thread per worker process, and a retained heap.
+    """Worker initializer: one BLAS thread per worker process.
 
     ``jobs`` workers already occupy ``jobs`` cores; a multi-threaded BLAS in
     each would oversubscribe them (measured: 1.2x instead of 2x at 2 jobs).
     The variables cover workers that load BLAS afresh (spawn, forkserver);
-    threadpoolctl also limits a BLAS inherited by fork.  A worker only runs
-    chunks, so it keeps :func:`_retained_heap` on for its whole life.
+    threadpoolctl also limits a BLAS inherited by fork.
     """
     for var in _BLAS_THREAD_VARS:
         os.environ[var] = "1"
     from threadpoolctl import threadpool_limits
     threadpool_limits(1)
-    _retained_heap().__enter__()
-
-
-# glibc mallopt(3) parameters.
-_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
-#: (mmap threshold, trim threshold) in bytes while chunks run: every array of a
-#: chunk (the largest are ~20 MB, peak ~0.4 GB per process) comes from the heap
-#: and freed memory stays there for the next one.
-_HEAP_RETAINED = (256 << 20, 1 << 30)
-#: What is set when the outermost :func:`_retained_heap` ends: the largest
-#: values glibc's own dynamic thresholds reach on 64-bit systems (32 MiB, 2x).
-_HEAP_AFTER = (32 << 20, 64 << 20)
-_heap_depth = 0
-
-
-def _glibc():
-    """The C library if it is glibc (has ``mallopt`` and ``malloc_trim``), else None."""
-    try:
-        libc = ctypes.CDLL(None)
-        libc.mallopt.argtypes = (ctypes.c_int, ctypes.c_int)
-        libc.malloc_trim.argtypes = (ctypes.c_size_t,)
-        return libc
-    except (OSError, AttributeError, TypeError):
-        return None
-
-
-@contextmanager
-def _retained_heap():
-    """Serve large numpy arrays from the C heap and keep freed memory there (glibc only).
-
-    By default glibc maps large blocks freshly from the kernel and gives
-    freed heap back, so every temporary array of the AFT (~1-20 MB, tens of
-    thousands per chunk) is faulted in page by page again: measured 0.35-0.5
-    million page faults and 1 s of system time per 7 s chunk, and the two
-    processes of ``jobs=2`` paying them at once.  Inside this context arrays
-    are recycled (about 20,000 faults per chunk).  Nothing numerical changes.
-    Re-entrant; when the outermost use ends the heap is trimmed and the
-    thresholds set to ``_HEAP_AFTER``.  Elsewhere than glibc: does nothing.
-    """
-    global _heap_depth
-    libc = _glibc() if _heap_depth == 0 else None
-    if libc is not None:
-        libc.mallopt(_M_MMAP_THRESHOLD, _HEAP_RETAINED[0])
-        libc.mallopt(_M_TRIM_THRESHOLD, _HEAP_RETAINED[1])
-    _heap_depth += 1
-    try:
-        yield
-    finally:
-        _heap_depth -= 1
-        if libc is not None:
-            libc.mallopt(_M_MMAP_THRESHOLD, _HEAP_AFTER[0])
-            libc.mallopt(_M_TRIM_THRESHOLD, _HEAP_AFTER[1])
-            libc.malloc_trim(0)
 
 
 def _solve_chunk(model: BumpModel, grid: TableGrid, method, mass, settings, chunk):
@@ -117,7 +60,7 @@ def _solve_chunk(model: BumpModel, grid: TableGrid, method, mass, settings, chun
     depend on the executor, so ``jobs=2`` and Dask builds are bit-identical to serial ones.
     """
     from threadpoolctl import threadpool_limits
-    with warnings.catch_warnings(), threadpool_limits(1), _retained_heap():
+    with warnings.catch_warnings(), threadpool_limits(1):
         # The build reports the cells above the truncation tolerance once.
         warnings.simplefilter("ignore", ConvergenceWarning)
         return _solve_chunk_cells(model, grid, method, mass, settings, chunk)
