@@ -219,7 +219,7 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
         Samples of the history the monodromy matrix is built from, >= ``samples``:
         the stick/slip switches are placed to a fraction of a sample, and the
         phase multiplier comes within ~1e-2 of +1 only from about 2048-4096
-        (measured on the validation rotors, see docs/readme/autonomous-hb.md).
+        (measured on the validation rotors, see docs/guide/rotorhb.md).
     n_amplitudes : int
         Points of each amplitude branch, >= 4, spaced geometrically from just
         above the smallest ring stick radius to just below lift-off.

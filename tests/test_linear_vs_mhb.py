@@ -16,7 +16,7 @@ Two cases:
 * ``A``: one ring, 60 N per bump, no damper, 5e-5 kg m, 300-900 rad/s:
   stuck up to 500 rad/s, sliding above, no fold, no lift-off.
 * ``B``: two rings, 100 N per bump, 100 N s/m damper, 5e-4 kg m,
-  400-700 rad/s: the jump band of docs/readme/rotorhb.md (folds at 459 and
+  400-700 rad/s: the jump band of docs/guide/rotorhb.md (folds at 459 and
   471 rad/s), lift-off at 500 and 550 rad/s.
 
 Amplitudes compared: half the peak-to-peak x displacement of the MHB

@@ -1,4 +1,4 @@
-"""The machine's two-process ceiling, measured the way docs/readme/jobs-scaling.md quotes it.
+"""The machine's two-process ceiling, measured the way docs/guide/parallel.md quotes it.
 
 Two persistent worker processes (one BLAS thread each).  Each alternation runs a
 workload in one worker alone, then in both at once; the ratio is
@@ -9,7 +9,7 @@ processes on the machine to use less than 0.15 of a core, and it reports the CPU
 seconds they used during the measurement ("foreign"), from /proc/stat minus
 this process tree's own usage.  Linux only.
 
-Run:  python docs/readme/jobs_scaling_ceiling.py [python numpy_small numpy_big solve aft]
+Run:  python docs/guide/jobs_scaling_ceiling.py [python numpy_small numpy_big solve aft]
 Env:  ALTS (alternations, default 5), QWAIT (s, default 10).
 """
 
