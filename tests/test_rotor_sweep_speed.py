@@ -154,3 +154,29 @@ def test_bad_lanes_raise_naming_the_field():
     system, ex = bench_rotor()
     with pytest.raises(ParameterError, match="lanes"):
         rotor_sweep(system, ex, [300.0, 400.0], lanes=0, stability=False)
+
+
+#: Batched scaling-and-squaring exponential against scipy's Pade expm, relative
+#: to the norm of the result (degree-13 Taylor on norm <= 0.5: truncation 7e-16,
+#: squaring amplifies rounding by the condition of the flow).
+EXPM_RTOL = 1e-12
+
+
+def test_batched_exponential_matches_scipy_expm():
+    from scipy.linalg import expm
+    from foilcoeffs.solvers.floquet import _expm_stack
+    rng = np.random.default_rng(7)
+    d = 10
+    mats = []
+    for scale in (1e-4, 1e-2, 0.3, 1.0, 5.0, 40.0):
+        mats.append(scale * rng.standard_normal((d, d)) / np.sqrt(d))
+    # A stiff, lightly damped oscillator flow over one sample (as in the monodromy).
+    k, c, h = 6e6, 50.0, 2 * np.pi / (800.0 * 64)
+    osc = np.array([[0.0, 1.0], [-k, -c]]) * h
+    mats.append(np.kron(np.eye(d // 2), osc))
+    A = np.array(mats)
+    E = _expm_stack(A)
+    for a, e in zip(A, E):
+        ref = expm(a)
+        assert np.linalg.norm(e - ref) <= EXPM_RTOL * np.linalg.norm(ref)
+    assert _expm_stack(np.zeros((0, 3, 3))).shape == (0, 3, 3)
