@@ -20,6 +20,7 @@ import foilcoeffs
 from foilcoeffs import BumpModel, HarmonicSettings, ParameterError
 from foilcoeffs.adapters import limitcycle, whirl, whirl_hb
 from foilcoeffs.adapters.rotor_mhb import rotor_system
+from foilcoeffs.solvers import autonomous_residual as ar
 from foilcoeffs.solvers import rotor_autonomous as ra
 from foilcoeffs.solvers.rotor_hb import linear_operator
 from foilcoeffs.solvers.rotor_system import Excitation
@@ -311,7 +312,7 @@ def test_jacobian_matches_finite_differences():
     st = HarmonicSettings(harmonics=3, samples=128)
 
     def res(Q, w, lam, jac=False):
-        return ra.autonomous_residual(base, kd, Q, [w], [lam], speed=speed, settings=st,
+        return ar.autonomous_residual(base, kd, Q, [w], [lam], speed=speed, settings=st,
                                       jacobian=jac)
 
     Q = 4e-6 * np.random.default_rng(3).standard_normal((1, base.n_dofs, st.size))
@@ -329,7 +330,7 @@ def test_jacobian_matches_finite_differences():
     np.testing.assert_allclose(dw, dw_fd, rtol=1e-6, atol=1e-7 * np.abs(dw).max())
     np.testing.assert_allclose(dl, res(Q, w, lam + 1.0)[0] - r, atol=1e-9 * np.abs(dl).max())
     L = lambda x: linear_operator(base, [x], speed, 3)[0]        # noqa: E731
-    np.testing.assert_allclose(ra.linear_operator_dw(base, [w], speed, 3)[0],
+    np.testing.assert_allclose(ar.linear_operator_dw(base, [w], speed, 3)[0],
                                (L(w + 1) - L(w - 1)) / 2, atol=1e-9 * np.abs(L(w)).max())
 
 
