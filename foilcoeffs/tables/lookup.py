@@ -53,8 +53,12 @@ BOUNDS = ("raise", "clip", "extrapolate")
 INVALID = ("raise", "nan")
 
 #: Points per vectorised block: large enough to amortise per-call overhead,
-#: small enough that the block's temporaries stay in cache.
-_CHUNK = 16384
+#: small enough that the block's temporaries (about 300 B per point) stay in
+#: cache.  Measured on 10^6 points, each call right after a
+#: RegularGridInterpolator call that evicts the caches (as in ``foilcoeffs
+#: bench``, and as inside a larger solver), medians of 6 interleaved runs:
+#: 6.0 / 7.8 / 5.3 Mpts/s at 4096 / 8192 / 16384 points per block.
+_CHUNK = 8192
 #: PCHIP gathers 128 values per point; smaller blocks keep them in cache.
 _PCHIP_CHUNK = 1024
 
