@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from foilcoeffs import ParameterError
+from foilcoeffs import LiftOffError, ParameterError
 
 from foilcoeffs import _validate as _v
 from ._ss_checks import _scalar
@@ -42,12 +42,30 @@ class WhirlSimulation:
         Ring labels.
     dt_s : float
         Integration step (s).
+    lift_off_s : tuple of float or None
+        First and last time (s) at which some bump had lost contact (tip
+        deflection <= 0), or None if every bump stayed in contact.
     """
 
     time_s: np.ndarray
     journal_m: np.ndarray
     ring_names: tuple
     dt_s: float
+    lift_off_s: tuple | None = None
+
+    def _check_window(self, n0, what):
+        """Raise if the record from index ``n0`` is not a whirl held by the bumps."""
+        q = self.journal_m[n0:]
+        if not np.isfinite(q).all():
+            raise LiftOffError(f"{what}: the whirl diverged to non-finite displacements; the bumps do "
+                               "not hold it (read radius_m for the growth)")
+        if self.lift_off_s is not None and self.lift_off_s[1] >= self.time_s[n0]:
+            raise LiftOffError(
+                f"{what}: a bump lost contact at t = {self.lift_off_s[1]:.4g} s, inside the window "
+                f"from t = {self.time_s[n0]:.4g} s (first contact loss at {self.lift_off_s[0]:.4g} s, "
+                f"largest radius {float(np.nanmax(self.radius_m)):.3g} m); the bumps do not hold "
+                "this whirl, so there is no settled amplitude in contact (read radius_m for the "
+                "growth, or lift_off_s)")
 
     def _window_start(self, window_fraction) -> int:
         """First record index of the last ``window_fraction`` (in (0, 1]) of the record."""
@@ -70,8 +88,16 @@ class WhirlSimulation:
         ----------
         window_fraction : float
             Fraction of the record used, in (0, 1] (dimensionless).
+
+        Raises
+        ------
+        LiftOffError
+            If a bump lost contact inside the window, or the record is not
+            finite there: the bumps do not hold the whirl.
         """
-        q = self.journal_m[self._window_start(window_fraction):]
+        n0 = self._window_start(window_fraction)
+        self._check_window(n0, "settled_amplitude")
+        q = self.journal_m[n0:]
         return 0.25 * ((q.max(axis=0) - q.min(axis=0))).sum(axis=-1)
 
     def whirl_rad_s(self, window_fraction: float = 0.2) -> np.ndarray:
@@ -84,8 +110,14 @@ class WhirlSimulation:
         ----------
         window_fraction : float
             Fraction of the record used, in (0, 1] (dimensionless).
+
+        Raises
+        ------
+        LiftOffError
+            As :meth:`settled_amplitude`.
         """
         n0 = self._window_start(window_fraction)
+        self._check_window(n0, "whirl_rad_s")
         ang = np.unwrap(np.arctan2(self.journal_m[n0:, :, 1], self.journal_m[n0:, :, 0]), axis=0)
         t = self.time_s[n0:] - self.time_s[n0]
         return np.polyfit(t, ang, 1)[0]
@@ -165,11 +197,16 @@ def simulate_whirl(rotor: SupportedRotor, duration_s: float, *, initial_radius_m
     v = r0 * phi[n:].real
     nodes = [mdl.loading_ratio * x0 for mdl, _, x0 in groups]
 
+    contact = [np.inf]          # smallest tip deflection of the last force evaluation (m)
+
     def forces(q, nodes):
         p = -kl @ q
         new = []
+        contact[0] = np.inf
         for (mdl, d, x0), x2 in zip(groups, nodes):
-            f, x2n = mdl.step(x0 + d @ q, x2)
+            x1 = x0 + d @ q
+            contact[0] = min(contact[0], float(x1.min()))
+            f, x2n = mdl.step(x1, x2)
             p -= d.T @ f
             new.append(x2n)
         return p, new
@@ -184,13 +221,19 @@ def simulate_whirl(rotor: SupportedRotor, duration_s: float, *, initial_radius_m
     sel = np.array([[rotor.dof_index(d) for d in ring.dofs] for ring in rings])
     rec = np.empty((nsteps // every + 1, len(rings), 2))
     rec[0] = q[sel]
+    lost = [None, None]         # first and last step with a bump out of contact
+    if not contact[0] > 0.0:
+        lost = [0, 0]
     for step in range(1, nsteps + 1):
         q = q + dt * v + (0.5 * dt * dt) * acc
         p_new, nodes = forces(q, nodes)
+        if not contact[0] > 0.0:            # also catches a non-finite state
+            lost = [step if lost[0] is None else lost[0], step]
         v = lhs @ (v + h * (minv @ (p + p_new)) - h * (minv_cv @ v))
         acc = minv @ p_new - minv_cv @ v
         p = p_new
         if step % every == 0:
             rec[step // every] = q[sel]
     t = np.arange(rec.shape[0]) * every * dt
-    return WhirlSimulation(t, rec, tuple(r.name for r in rings), dt)
+    lift = None if lost[0] is None else (lost[0] * dt, lost[1] * dt)
+    return WhirlSimulation(t, rec, tuple(r.name for r in rings), dt, lift)

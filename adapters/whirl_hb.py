@@ -23,6 +23,7 @@ import pandas as pd
 
 from foilcoeffs import HarmonicSettings, ParameterError
 from foilcoeffs import _validate as _v
+from foilcoeffs.solvers.autonomous_refine import MAX_DEPTH, branch_folds, refine_branch
 from foilcoeffs.solvers.rotor_autonomous import LimitCycle, amplitude_branch, solve_limit_cycle
 
 from . import limitcycle
@@ -41,6 +42,13 @@ _GRID_HIGH = 0.95
 #: Two cycles are the same when their whirl frequencies and reference
 #: amplitudes agree to this relative tolerance (Newton converges to 1e-9).
 _SAME_CYCLE_RTOL = 1e-5
+
+#: Doublings of the harmonics tried on a cycle whose phase multiplier is missing.
+_MORE_HARMONICS = 2
+
+#: A fold of ``lam(A)`` this close to 1 (dimensionless) is called out in the
+#: message as a saddle-node of cycles.
+_FOLD_NEAR = 0.02
 
 
 @dataclass(frozen=True)
@@ -69,9 +77,20 @@ class WhirlCycle:
         attracting: stable and no flag.
     converged, lift_off : bool
     flags : tuple of str
-        See :class:`foilcoeffs.solvers.rotor_autonomous.LimitCycle`.
+        See :class:`foilcoeffs.solvers.rotor_autonomous.LimitCycle`, and
+        ``"stability ambiguous"``: the multipliers say stable but ``lam(A)``
+        falls through 1 (the averaging criterion says the amplitude grows).
     cycle : LimitCycle
         The solver result (harmonics in ``cycle.result.coefficients``).
+    amplitude_stable : bool or None
+        The averaging criterion, independent of the multipliers: ``lam(A)``
+        rises through 1 on the branch (a slightly larger cycle needs more
+        cross coupling than there is, so it decays back).  It covers the
+        amplitude direction only; other modes can still be unstable.
+    harmonics : int or None
+        Harmonics of the reported solution: the requested ones, or 2 or 4
+        times them where the phase multiplier was missing at fewer (see
+        :func:`limit_cycles`).
     """
 
     mode: int
@@ -87,6 +106,8 @@ class WhirlCycle:
     lift_off: bool
     flags: tuple
     cycle: LimitCycle
+    amplitude_stable: bool | None = None
+    harmonics: int | None = None
 
     @property
     def max_multiplier(self) -> float:
@@ -109,6 +130,12 @@ class WhirlCycles:
     prediction : LimitCyclePrediction
         The equivalent-linear prediction the guesses came from.
     message : str
+    folds : tuple of tuple of dict
+        Per branch, the interior extrema of ``lam(A)``
+        (:func:`foilcoeffs.solvers.autonomous_refine.branch_folds`:
+        ``amplitude_m`` in m, ``lam``, ``kind``).  At a maximum a stable and
+        an unstable cycle merge: up to that factor on the cross coupling the
+        bumps keep a bounded cycle on that branch.
     """
 
     cycles: tuple
@@ -116,6 +143,7 @@ class WhirlCycles:
     branches: tuple
     prediction: object
     message: str
+    folds: tuple = ()
 
     @property
     def attracting(self) -> tuple:
@@ -203,8 +231,8 @@ def mode_guess(rotor: SupportedRotor, whirl_rad_s: float, radius_m: float):
 
 
 def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 256,
-                 floquet_samples: int = 4096, n_amplitudes: int = 16, prediction=None,
-                 settings: HarmonicSettings | None = None) -> WhirlCycles:
+                 floquet_samples: int = 4096, n_amplitudes: int = 16, refine_depth: int = MAX_DEPTH,
+                 prediction=None, settings: HarmonicSettings | None = None) -> WhirlCycles:
     """Every whirl limit cycle of a cross-coupled rotor on bump rings, with its stability.
 
     Parameters
@@ -223,6 +251,11 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
     n_amplitudes : int
         Points of each amplitude branch, >= 4, spaced geometrically from just
         above the smallest ring stick radius to just below lift-off.
+    refine_depth : int
+        Bisections per grid interval where ``lam(A)`` bends towards 1
+        (:func:`foilcoeffs.solvers.autonomous_refine.refine_branch`), >= 0: a
+        stable and an unstable cycle close to a fold of ``lam(A)`` can lie
+        between two grid points; 0 keeps the grid.
     prediction : LimitCyclePrediction, optional
         From :func:`.limitcycle.predict_limit_cycle` (computed if not given):
         its radius is where the branches start, its marginal modes join the
@@ -233,7 +266,9 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
     -------
     WhirlCycles
         Every crossing ``lam(A) = 1`` of every branch, refined, flagged and with
-        its multipliers; the message names every branch without a crossing
+        its multipliers (a cycle whose phase multiplier misses +1 is re-solved
+        with 2, then 4 times the harmonics, which tells truncation from a real
+        doubt; ``WhirlCycle.harmonics`` says what was used); the message names every branch without a crossing
         (with its range of ``lam``) and says why when no mode grows at all.
 
     Examples
@@ -268,7 +303,7 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
                            f"stick (prediction: {pred.message})")
     base = rotor_system(dataclasses.replace(rotor, cross_stiffness=None))
     speed = float(rotor.speed_rad_s)
-    cycles, branches, notes = [], [], []
+    cycles, branches, notes, folds, found = [], [], [], [], []
     for mode, w in enumerate(cands):
         phi, ref = mode_guess(rotor, w, r_start)
         i0 = int(np.argmin(np.abs(np.log(grid / r_start))))
@@ -276,8 +311,10 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
                               settings=st)
         down = amplitude_branch(base, kd, grid[:i0 + 1][::-1], phi, w, 1.0, reference_dof=ref,
                                 speed=speed, settings=st)
-        br = _join(down, up)
+        br = refine_branch(base, kd, _join(down, up), 1.0, speed=speed, settings=st,
+                           max_depth=_v.integer("refine_depth", refine_depth, low=0, high=20))
         branches.append(br)
+        folds.append(tuple(branch_folds(br)))
         if not br.converged.all():
             notes.append(f"mode {mode} ({w:.5g} rad/s): {int((~br.converged).sum())} of "
                          f"{br.converged.size} branch points did not converge")
@@ -294,16 +331,57 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
             wg = br.omega[i] + f * (br.omega[i + 1] - br.omega[i])
             lc = solve_limit_cycle(base, kd, Qg, wg, 1.0, reference_dof=ref, speed=speed,
                                    settings=st, floquet_settings=fst)
-            if any(_same(lc, c.cycle, ref) for c in cycles):
+            if any(_same(lc, b, ref) for b in found):
                 continue
-            cycles.append(_summary(rotor, rings, mode, lc))
+            found.append(lc)
+            lc, h_used = _more_harmonics(base, kd, lc, ref, speed, st, fst)
+            rising = bool(br.lam[i + 1] > br.lam[i])
+            cycles.append(_summary(rotor, rings, mode, lc, rising, h_used))
+    for mode, (w, fl) in enumerate(zip(cands, folds)):
+        for f in fl:
+            if f["kind"] != "max":
+                continue
+            near = abs(f["lam"] - 1.0) <= _FOLD_NEAR
+            side = ("a stable and an unstable cycle are about to merge there (saddle-node)"
+                    if f["lam"] >= 1.0 else "the stable and unstable cycles merged just short of "
+                    "the rotor's cross coupling (saddle-node), so none exists")
+            notes.append(f"mode {mode} ({w:.5g} rad/s): lam(A) peaks at {f['lam']:.4g} at "
+                         f"{f['amplitude_m']:.3g} m (bounded cycles on this branch up to "
+                         f"{f['lam']:.4g} x the cross coupling)"
+                         + (f"; within {100 * _FOLD_NEAR:g} % of 1: {side}; small changes of the "
+                            "cross coupling or the bumps remove or create them" if near else ""))
     n_att = sum(c.attracting for c in cycles)
     msg = (f"{len(cycles)} limit cycle(s) from {len(cands)} candidate mode(s); {n_att} attracting"
            + "".join(f"; mode {c.mode}: {c.whirl_rad_s:.5g} rad/s, "
                      + ("stable" if c.stable else f"unstable (|mu| = {c.max_multiplier:.3g})")
                      + (f" [{', '.join(c.flags)}]" if c.flags else "") for c in cycles)
            + "".join(f"; {t}" for t in notes))
-    return WhirlCycles(tuple(cycles), cands, tuple(branches), pred, msg)
+    return WhirlCycles(tuple(cycles), cands, tuple(branches), pred, msg, tuple(folds))
+
+
+def _more_harmonics(base, kd, lc, ref, speed, st, fst):
+    """Re-solve a cycle whose phase multiplier is missing with 2, then 4 times the harmonics.
+
+    The phase multiplier is exactly +1 for the exact orbit; its distance from
+    +1 measures how far the truncated orbit's monodromy is from the true one
+    (3 % at 8 harmonics on the large validation cycles, 0.2-1 % at 16;
+    measured).  Returns the first re-solve that finds it (or the last that
+    converged) and its harmonics.
+    """
+    h = st.harmonics
+    for _ in range(_MORE_HARMONICS):
+        if "no phase multiplier" not in lc.flags:
+            break
+        h2 = 2 * h
+        Q = np.zeros((lc.result.coefficients.shape[1], 2 * h2 + 1))
+        Q[:, :2 * h + 1] = lc.result.coefficients[0]
+        lc2 = solve_limit_cycle(base, kd, Q, lc.omega, lc.lam, reference_dof=ref, speed=speed,
+                                settings=dataclasses.replace(st, harmonics=h2),
+                                floquet_settings=dataclasses.replace(fst, harmonics=h2))
+        if not lc2.converged:
+            break
+        lc, h = lc2, h2
+    return lc, h
 
 
 def _join(down, up):
@@ -322,9 +400,19 @@ def _same(a, b, ref):
                             atol=_SAME_CYCLE_RTOL * b.result.amplitude[0].max()))
 
 
-def _summary(rotor, rings, mode, lc):
+def _summary(rotor, rings, mode, lc, rising, harmonics):
+    """The rotor-level record of a cycle, its multipliers checked against the branch slope.
+
+    A cycle the multipliers call stable while ``lam(A)`` falls through 1 is
+    flagged ``"stability ambiguous"`` (the averaging criterion says its
+    amplitude grows).
+    """
+    flags = list(lc.flags)
+    if lc.stable and not rising:
+        flags.append("stability ambiguous")
     amp = lc.result.amplitude[0]
     radius = {r.name: float(0.5 * sum(amp[rotor.dof_index(d)] for d in r.dofs)) for r in rings}
     return WhirlCycle(mode, radius, dict(zip(rotor.dof_names, map(float, amp))), lc.omega, lc.lam,
-                      lc.multipliers, lc.phase_multiplier, lc.stable, lc.attracting, lc.converged,
-                      bool(lc.result.lift_off[0].any()), lc.flags, lc)
+                      lc.multipliers, lc.phase_multiplier, lc.stable, bool(lc.stable and not flags),
+                      lc.converged, bool(lc.result.lift_off[0].any()), tuple(flags), lc, rising,
+                      harmonics)
