@@ -138,7 +138,7 @@ def test_batched_floquet_equals_point_by_point():
 def test_bench_rows_present_finite_and_paired():
     rows = rotor_mhb_bench(quick=True, speeds=np.linspace(100.0, 900.0, 12))
     names = " | ".join(r["name"] for r in rows)
-    for part in ("fewest within 0.5 %", "one speed at a time", "segments side by side",
+    for part in ("cheapest within 0.5 %", "one speed at a time", "segments side by side",
                  "Floquet", "linearisation"):
         assert part in names
     for r in rows:

@@ -6,8 +6,9 @@ stuck, linear regime settles in time integration too), unbalance
 ``m e = 3e-4 kg*m``, 171 speeds from 100 to 900 rad/s.  Rows, each beside a
 baseline measured in the same process:
 
-* MHB natural continuation with the fewest harmonics whose largest amplitude
-  error over the speeds is within :data:`ACCURACY` (0.5 %), beside the
+* MHB natural continuation with the cheapest setting (harmonics x AFT
+  samples) whose largest amplitude error over the speeds is within
+  :data:`ACCURACY` (0.5 %), beside the
   cheapest time integration of the 171 speeds (every bump's exact force law,
   vectorised over speeds) within the same 0.5 % with every speed settled,
   and beside that time integration run one speed at a time;
@@ -104,9 +105,12 @@ def linearised_unbalance_response(model: BumpModel, speeds, *, n_rings: int = 2,
 #: amplitude error over the speeds against a 16-harmonic MHB reference.
 ACCURACY = 5e-3
 
-#: Harmonics tried for the MHB rows, and the time-integration settings
-#: (periods, steps per period) tried, cheapest first by periods x steps.
-_MHB_HARMONICS = (4, 5, 6, 8)
+#: MHB settings (harmonics, AFT samples per period) tried for the headline
+#: row, cheapest first by harmonics x samples, and the time-integration
+#: settings (periods, steps per period) tried, cheapest first by periods x
+#: steps.  The 4-harmonic row of the issue runs at the paper's 256 samples.
+_MHB_LADDER = ((5, 128), (5, 256), (6, 256), (8, 256))
+_MHB_ISSUE = (4, 256)
 _TI_LADDER = ((40, 64), (60, 64), (80, 64), (60, 128), (80, 128), (60, 192), (80, 192),
               (60, 256), (80, 256), (100, 256), (150, 256), (200, 512))
 
@@ -128,8 +132,8 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
     """Rotor MHB sweep in pts/s beside time integration of the same accuracy (same process).
 
     Pairing rule (same accuracy class): the headline row is MHB with the
-    fewest harmonics of :data:`_MHB_HARMONICS` whose largest amplitude error
-    over the speeds is within :data:`ACCURACY` (0.5 %), beside the cheapest
+    first setting of :data:`_MHB_LADDER` (cheapest first) whose largest
+    amplitude error over the speeds is within :data:`ACCURACY` (0.5 %), beside the cheapest
     time-integration setting of :data:`_TI_LADDER` (by periods x steps)
     within the same 0.5 % with every speed settled.  The 4-harmonic row the
     issue names is kept beside the cheapest setting within *its* error.  All
@@ -159,20 +163,21 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
     rep = 1 if quick else 3
     rows = []
 
-    def sweep(h, **kw):
-        return rotor_sweep(system, ex, w, settings=HarmonicSettings(harmonics=h), stability=False,
-                           **kw)
+    def sweep(hs, **kw):
+        return rotor_sweep(system, ex, w, settings=HarmonicSettings(harmonics=hs[0], samples=hs[1]),
+                           stability=False, **kw)
 
     ref = rotor_sweep(system, ex, w, settings=HarmonicSettings(harmonics=16, samples=512),
                       stability=False).result.amplitude[:, 0]
     mhb = {}
-    for h in _MHB_HARMONICS:
-        t, sw = _best(lambda: sweep(h), rep)
+    for hs in (_MHB_ISSUE,) + _MHB_LADDER:
+        t, sw = _best(lambda: sweep(hs), rep)
         emax, e95 = _errors(sw.result.amplitude[:, 0], ref)
-        mhb[h] = dict(time=t, ok=int(sw.result.converged.sum()), error=emax, p95=e95)
-        if emax <= ACCURACY and h > 4:
+        mhb[hs] = dict(time=t, ok=int(sw.result.converged.sum()), error=emax, p95=e95)
+        if emax <= ACCURACY and hs != _MHB_ISSUE:
             break
-    h_acc = next((h for h in mhb if mhb[h]["error"] <= ACCURACY), max(mhb))
+    h_acc = next((hs for hs in _MHB_LADDER if hs in mhb and mhb[hs]["error"] <= ACCURACY),
+                 list(mhb)[-1])
     # Time integration, cheapest first, until it is as accurate as the headline MHB row.
     ti_runs = []
     for periods, steps in _TI_LADDER:
@@ -184,7 +189,7 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
         if emax <= ACCURACY and tr.settled.all():
             break
     ti_acc = _pairing(ti_runs, ACCURACY)
-    ti4 = _pairing(ti_runs, mhb[4]["error"])
+    ti4 = _pairing(ti_runs, mhb[_MHB_ISSUE]["error"])
     for run in {id(r): r for r in (ti_acc, ti4) if r is not None}.values():
         if rep > 1:           # the paired settings again: best of ``rep`` like the MHB rows
             tt, _ = _best(lambda: integrate_rotor(system, ex, w, periods=run["periods"],
@@ -196,21 +201,23 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
                 f"x {run['steps']} steps (max error {100 * run['error']:.2f} %, "
                 f"{run['settled']}/{n} settled)")
 
-    def mhb_name(h, extra=""):
-        r = mhb[h]
-        return (f"rotor MHB sweep (2 x 4 bumps), {n} speeds, {h} harmonics{extra}: max error "
+    def mhb_name(hs, extra=""):
+        r = mhb[hs]
+        return (f"rotor MHB sweep (2 x 4 bumps), {n} speeds, {hs[0]} harmonics, {hs[1]} samples"
+                f"{extra}: max error "
                 f"{100 * r['error']:.2f} %, 95th pct {100 * r['p95']:.2f} %")
 
-    def rate(h):
-        return mhb[h]["ok"] / mhb[h]["time"]
+    def rate(hs):
+        return mhb[hs]["ok"] / mhb[hs]["time"]
 
     def ti_rate(run):
         return run["settled"] / run["time"]
 
     if ti_acc is not None:
-        rows.append(_row(mhb_name(h_acc, " (fewest within 0.5 %)"), rate(h_acc), "pts/s",
+        rows.append(_row(mhb_name(h_acc, " (cheapest within 0.5 %)"), rate(h_acc), "pts/s",
                          ti_rate(ti_acc), "cheapest also within 0.5 %: " + ti_name(ti_acc), ">= 100x"))
-        rows[-1].update(error=mhb[h_acc]["error"], baseline_error=ti_acc["error"], harmonics=h_acc,
+        rows[-1].update(error=mhb[h_acc]["error"], baseline_error=ti_acc["error"], harmonics=h_acc[0],
+                        samples=h_acc[1],
                         baseline_settled=ti_acc["settled"], role="headline")
         # The same setting one speed at a time (how a time-domain sweep is usually run).
         pick = w[np.linspace(0, n, 4, endpoint=False).astype(int)]
@@ -219,27 +226,27 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
             integrate_rotor(system, ex, [wi], periods=ti_acc["periods"],
                             steps_per_period=ti_acc["steps"])
         single = pick.size / (time.perf_counter() - t1)
-        rows.append(_row(f"  the same MHB sweep ({h_acc} harmonics) beside time integration one "
+        rows.append(_row(f"  the same MHB sweep ({h_acc[0]} harmonics) beside time integration one "
                          "speed at a time", rate(h_acc), "pts/s", single,
                          f"the same time integration per speed ({pick.size} speeds timed)", ">= 100x"))
     else:
-        rows.append(_row(mhb_name(h_acc, " (fewest within 0.5 %)"), rate(h_acc), "pts/s", None,
+        rows.append(_row(mhb_name(h_acc, " (cheapest within 0.5 %)"), rate(h_acc), "pts/s", None,
                          "no time-integration setting tried reached this accuracy: "
                          + ti_name(ti_runs[-1])))
-    if h_acc != 4:
-        rows.append(_row("  " + mhb_name(4, " (issue's row)"), rate(4), "pts/s",
+    if h_acc != _MHB_ISSUE:
+        rows.append(_row("  " + mhb_name(_MHB_ISSUE, " (issue's row)"), rate(_MHB_ISSUE), "pts/s",
                          None if ti4 is None else ti_rate(ti4),
                          "cheapest within its error: " + ti_name(ti4) if ti4 is not None else
                          "no time-integration run tried was as accurate with every speed settled"))
-        rows[-1].update(error=mhb[4]["error"], harmonics=4, role="4 harmonics",
+        rows[-1].update(error=mhb[_MHB_ISSUE]["error"], harmonics=_MHB_ISSUE[0], role="4 harmonics",
                         baseline_error=None if ti4 is None else ti4["error"])
     # The fast sweep beside the plain one-after-the-other loop (same result, same Newton).
     tl1, _ = _best(lambda: sweep(h_acc, lanes=1), rep)
-    rows.append(_row(f"  MHB sweep ({h_acc} harmonics), segments side by side", rate(h_acc), "pts/s",
+    rows.append(_row(f"  MHB sweep ({h_acc[0]} harmonics), segments side by side", rate(h_acc), "pts/s",
                      mhb[h_acc]["ok"] / tl1, "the same sweep as a plain one-point-at-a-time loop"))
-    tf, swf = _best(lambda: rotor_sweep(system, ex, w, settings=HarmonicSettings(harmonics=h_acc),
-                                        stability=True), rep)
-    rows.append(_row(f"  MHB sweep ({h_acc} harmonics) with Floquet stability at every point",
+    tf, swf = _best(lambda: rotor_sweep(system, ex, w, settings=HarmonicSettings(
+        harmonics=h_acc[0], samples=h_acc[1]), stability=True), rep)
+    rows.append(_row(f"  MHB sweep ({h_acc[0]} harmonics) with Floquet stability at every point",
                      int(swf.result.converged.sum()) / tf, "pts/s",
                      None if ti_acc is None else ti_rate(ti_acc),
                      "the paired time integration, vectorised over speeds"))
@@ -247,7 +254,7 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
     errl = float(np.nanmax(np.abs(lin / ref - 1)))
     rows.append(_row(f"  self-consistent linearisation, {n} speeds (max error {100 * errl:.1f} % "
                      "vs 16-harmonic MHB)", n / tl, "pts/s", rate(h_acc),
-                     f"the {h_acc}-harmonic MHB sweep"))
+                     f"the {h_acc[0]}-harmonic MHB sweep"))
     if not quick:
         rows.append(_undamped_row(system, ex, w, h_acc))
     if verbose:
@@ -270,12 +277,13 @@ def _undamped_row(system, ex, w, h):
     bare = RotorSystem(system.mass, np.zeros_like(system.damping), system.stiffness, system.bumps,
                        dof_names=system.dof_names)
     n = w.size
-    t, sw = _best(lambda: rotor_sweep(bare, ex, w, settings=HarmonicSettings(harmonics=h),
+    t, sw = _best(lambda: rotor_sweep(bare, ex, w, settings=HarmonicSettings(harmonics=h[0],
+                                                                             samples=h[1]),
                                       stability=False), 1)
     periods, steps = _UNDAMPED_TI
     tt, tr = _best(lambda: integrate_rotor(bare, ex, w, periods=periods, steps_per_period=steps), 1)
     settled = int(tr.settled.sum())
-    return _row(f"  extra: the same rotor WITHOUT the {_DAMPING:.0f} N*s/m damper, MHB {h} harmonics "
+    return _row(f"  extra: the same rotor WITHOUT the {_DAMPING:.0f} N*s/m damper, MHB {h[0]} harmonics "
                 f"({int(sw.result.converged.sum())}/{n} converged)",
                 int(sw.result.converged.sum()) / t, "pts/s", settled / tt if settled else None,
                 f"time integration {periods} periods x {steps} steps: only {settled}/{n} speeds "
