@@ -151,15 +151,17 @@ class WhirlCycles:
         return tuple(c for c in self.cycles if c.attracting)
 
     def to_dataframe(self) -> pd.DataFrame:
-        """One row per cycle: mode, whirl (rad/s), radius per ring (m), lam, max multiplier, flags."""
+        """One row per cycle: mode, whirl (rad/s), radius per ring (m), lam, multipliers,
+        verdicts, harmonics used, flags."""
         rows = []
         for c in self.cycles:
             row = {"mode": c.mode, "whirl_rad_s": c.whirl_rad_s}
             row.update({f"radius_{k}_m": v for k, v in c.radius_m.items()})
             row.update({"lam": c.lam, "max_multiplier": c.max_multiplier,
                         "phase_multiplier": abs(c.phase_multiplier), "stable": c.stable,
-                        "attracting": c.attracting, "converged": c.converged,
-                        "lift_off": c.lift_off, "flags": ", ".join(c.flags)})
+                        "attracting": c.attracting, "amplitude_stable": c.amplitude_stable,
+                        "converged": c.converged, "lift_off": c.lift_off,
+                        "harmonics": c.harmonics, "flags": ", ".join(c.flags)})
             rows.append(row)
         return pd.DataFrame(rows)
 
