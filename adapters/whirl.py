@@ -57,12 +57,13 @@ class WhirlSimulation:
         """Raise if the record from index ``n0`` is not a whirl held by the bumps."""
         q = self.journal_m[n0:]
         if not np.isfinite(q).all():
-            raise LiftOffError(f"{what}: the whirl diverged to non-finite displacements; the bumps do "
-                               "not hold it (read radius_m for the growth)")
+            raise LiftOffError(f"{what}: the whirl diverged to non-finite displacements; the "
+                               "bumps do not hold it (read radius_m for the growth)")
         if self.lift_off_s is not None and self.lift_off_s[1] >= self.time_s[n0]:
             raise LiftOffError(
-                f"{what}: a bump lost contact at t = {self.lift_off_s[1]:.4g} s, inside the window "
-                f"from t = {self.time_s[n0]:.4g} s (first contact loss at {self.lift_off_s[0]:.4g} s, "
+                f"{what}: a bump lost contact at t = {self.lift_off_s[1]:.4g} s, inside the "
+                f"window from t = {self.time_s[n0]:.4g} s (first contact loss at "
+                f"{self.lift_off_s[0]:.4g} s, "
                 f"largest radius {float(np.nanmax(self.radius_m)):.3g} m); the bumps do not hold "
                 "this whirl, so there is no settled amplitude in contact (read radius_m for the "
                 "growth, or lift_off_s)")

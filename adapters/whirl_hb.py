@@ -270,7 +270,8 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
         Every crossing ``lam(A) = 1`` of every branch, refined, flagged and with
         its multipliers (a cycle whose phase multiplier misses +1 is re-solved
         with 2, then 4 times the harmonics, which tells truncation from a real
-        doubt; ``WhirlCycle.harmonics`` says what was used); the message names every branch without a crossing
+        doubt; ``WhirlCycle.harmonics`` says what was used); the message names every
+        branch without a crossing
         (with its range of ``lam``) and says why when no mode grows at all.
 
     Examples

@@ -216,7 +216,8 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
     if ti_acc is not None:
         rows.append(_row(mhb_name(h_acc, " (cheapest within 0.5 %)"), rate(h_acc), "pts/s",
                          ti_rate(ti_acc), "cheapest also within 0.5 %: " + ti_name(ti_acc), ">= 100x"))
-        rows[-1].update(error=mhb[h_acc]["error"], baseline_error=ti_acc["error"], harmonics=h_acc[0],
+        rows[-1].update(error=mhb[h_acc]["error"], baseline_error=ti_acc["error"],
+                        harmonics=h_acc[0],
                         samples=h_acc[1],
                         baseline_settled=ti_acc["settled"], role="headline")
         # The same setting one speed at a time (how a time-domain sweep is usually run).
@@ -242,7 +243,8 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
                         baseline_error=None if ti4 is None else ti4["error"])
     # The fast sweep beside the plain one-after-the-other loop (same result, same Newton).
     tl1, _ = _best(lambda: sweep(h_acc, lanes=1), rep)
-    rows.append(_row(f"  MHB sweep ({h_acc[0]} harmonics), segments side by side", rate(h_acc), "pts/s",
+    rows.append(_row(f"  MHB sweep ({h_acc[0]} harmonics), segments side by side", rate(h_acc),
+                     "pts/s",
                      mhb[h_acc]["ok"] / tl1, "the same sweep as a plain one-point-at-a-time loop"))
     tf, swf = _best(lambda: rotor_sweep(system, ex, w, settings=HarmonicSettings(
         harmonics=h_acc[0], samples=h_acc[1]), stability=True), rep)
@@ -283,7 +285,8 @@ def _undamped_row(system, ex, w, h):
     periods, steps = _UNDAMPED_TI
     tt, tr = _best(lambda: integrate_rotor(bare, ex, w, periods=periods, steps_per_period=steps), 1)
     settled = int(tr.settled.sum())
-    return _row(f"  extra: the same rotor WITHOUT the {_DAMPING:.0f} N*s/m damper, MHB {h[0]} harmonics "
+    return _row(f"  extra: the same rotor WITHOUT the {_DAMPING:.0f} N*s/m damper, MHB {h[0]} "
+                "harmonics "
                 f"({int(sw.result.converged.sum())}/{n} converged)",
                 int(sw.result.converged.sum()) / t, "pts/s", settled / tt if settled else None,
                 f"time integration {periods} periods x {steps} steps: only {settled}/{n} speeds "
