@@ -22,7 +22,7 @@ from ..errors import ParameterError
 from .rotor_hb import _check_points
 from .rotor_system import Excitation, RotorSystem
 
-__all__ = ["RotorTimeResult", "integrate_rotor", "initial_state", "SETTLE_RTOL"]
+__all__ = ["RotorTimeResult", "integrate_rotor", "initial_state", "SETTLE_RTOL", "max_stable_step"]
 
 #: A point counts as settled when its amplitudes over the last two periods
 #: differ by less than this fraction (dimensionless).
@@ -92,6 +92,7 @@ def integrate_rotor(system: RotorSystem, excitation: Excitation, omega, *, speed
     npd = _v.integer("periods", periods, low=2)
     ns = _v.integer("steps_per_period", steps_per_period, low=16)
     P, n = w.size, system.n_dofs
+    _check_step(system, w, ns)
     F = excitation.harmonics(n, 1, s)            # (P, n, 3)
     minv = np.linalg.inv(system.mass)
     cd = system.damping[None] + (0.0 if system.gyroscopic is None else
@@ -114,6 +115,10 @@ def integrate_rotor(system: RotorSystem, excitation: Excitation, omega, *, speed
         except (TypeError, ValueError, IndexError):
             raise ParameterError("initial must be (q, v, nodes) as returned in RotorTimeResult.state") \
                 from None
+        if not (np.isfinite(q).all() and np.isfinite(v).all()
+                and all(np.isfinite(a).all() for a in nodes)):
+            raise ParameterError("initial = (q, v, nodes) holds NaN or inf; expected finite "
+                                 "displacements (m), velocities (m/s) and node positions (m)")
     nb = len(system.bumps)
 
     def force(q, t, nodes):
@@ -159,6 +164,39 @@ def integrate_rotor(system: RotorSystem, excitation: Excitation, omega, *, speed
     settled = (np.abs(amp - amp_prev) / ref).max(axis=1) <= SETTLE_RTOL
     return RotorTimeResult(w, s, amp, amp_prev, settled, tipmin <= 0.0,
                            np.transpose(last, (1, 0, 2)), (q, v, nodes))
+
+
+def max_stable_step(system: RotorSystem) -> float:
+    """Largest time step (s) of :func:`integrate_rotor` that cannot blow up numerically.
+
+    The displacement update is explicit (central difference / Verlet, with the
+    damping implicit), stable only for ``dt * w_max < 2`` whatever the damping,
+    where ``w_max`` (rad/s) is the highest natural frequency of the stiffest
+    state the bumps can be in: every bump stuck, tangent stiffness ``k1``
+    (Swanson 2006, Eq. 3), added to the linear stiffness.
+    """
+    D = system.directions
+    k1 = np.array([b.model.k1 for b in system.bumps])
+    kt = system.stiffness + (D.T * k1) @ D
+    lam = np.linalg.eigvals(np.linalg.solve(system.mass, kt))
+    w_max = float(np.sqrt(np.abs(lam).max()))
+    return np.inf if w_max == 0.0 else 2.0 / w_max
+
+
+def _check_step(system, w, ns):
+    """Refuse a step beyond the explicit stability limit (the run would overflow to NaN)."""
+    dt_max = max_stable_step(system)
+    dt = 2.0 * np.pi / (w * ns)
+    bad = np.flatnonzero(~(dt < dt_max))
+    if bad.size:
+        i = bad[np.argmin(w[bad])]
+        need = int(np.ceil(2.0 * np.pi / (float(w[i]) * dt_max) * (1.0 + 1e-12))) + 1
+        raise ParameterError(
+            f"steps_per_period = {ns} is not allowed at omega = {float(w[i])!r} rad/s: the time step "
+            f"{float(dt[i]):.3g} s is beyond the explicit stability limit {dt_max:.3g} s "
+            f"(2 / w_max, w_max = {2.0 / dt_max:.6g} rad/s with every bump stuck at k1), so the "
+            f"response would grow without bound numerically; expected steps_per_period >= {need} "
+            f"at this omega")
 
 
 def initial_state(system: RotorSystem, result, settings=None):
