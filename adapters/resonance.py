@@ -30,6 +30,7 @@ import pandas as pd
 from scipy.optimize import brentq
 
 from foilcoeffs import BumpModel, ParameterError, liftoff_amplitude, stick_amplitude
+from foilcoeffs.errors import ConvergenceError, LiftOffError
 from foilcoeffs.solvers.rotor_system import Excitation, RotorBump, RotorSystem
 
 from foilcoeffs import _validate as _v
@@ -85,14 +86,45 @@ class ForcedResponse:
     check: object = None
 
     @property
+    def peak_in_range(self) -> bool:
+        """The peak lies inside the scanned amplitudes: no frequency has ``exceeds_range``
+        and at least one has an attracting amplitude (else :attr:`peak_amplitude` raises)."""
+        sw = self.sweep
+        over = sw["exceeds_range"].to_numpy(bool) if "exceeds_range" in sw else np.zeros(len(sw), bool)
+        return bool(not over.any() and np.isfinite(sw.amplitude_max.to_numpy(float)).any())
+
+    def _peak_index(self) -> int:
+        sw = self.sweep
+        over = sw["exceeds_range"].to_numpy(bool) if "exceeds_range" in sw else np.zeros(len(sw), bool)
+        if over.any():
+            ws = sw.omega.to_numpy(float)[over]
+            shown = ", ".join(f"{w:.6g}" for w in ws[:5]) + (", ..." if ws.size > 5 else "")
+            raise LiftOffError(
+                f"peak_amplitude: at {int(over.sum())} of {len(sw)} frequencies ({shown} rad/s) the "
+                "self-consistent response passes the largest valid amplitude of the scan (the "
+                "support's lift-off, or the end of amplitudes_m), so the peak is not inside the "
+                "range; see sweep.exceeds_range and peak_in_range (or lower the excitation)")
+        a = sw.amplitude_max.to_numpy(float)
+        if not np.isfinite(a).any():
+            raise ConvergenceError(
+                f"peak_amplitude: none of the {len(sw)} frequencies has an attracting "
+                "self-consistent amplitude inside amplitudes_m; see sweep.n_attracting")
+        return int(np.nanargmax(a))
+
+    @property
     def peak_amplitude(self) -> float:
-        """Largest attracting self-consistent amplitude of the sweep (m)."""
-        return float(self.sweep.amplitude_max.max())
+        """Largest attracting self-consistent amplitude of the sweep (m).
+
+        Raises :class:`foilcoeffs.LiftOffError` where the response passes the
+        scanned range at some frequency (``sweep.exceeds_range``): the peak is
+        then beyond lift-off or the grid, not the largest value found.
+        """
+        return float(self.sweep.amplitude_max.iloc[self._peak_index()])
 
     @property
     def peak_omega(self) -> float:
-        """Frequency of :attr:`peak_amplitude` (rad/s)."""
-        return float(self.sweep.omega.iloc[int(np.nanargmax(self.sweep.amplitude_max.to_numpy()))])
+        """Frequency of :attr:`peak_amplitude` (rad/s); raises as it does."""
+        return float(self.sweep.omega.iloc[self._peak_index()])
 
     @property
     def jump_omegas(self) -> np.ndarray:
@@ -139,6 +171,9 @@ def unbalance_force(rotor: SupportedRotor, dofs, unbalance_kg_m: float, omega):
     """
     me = _scalar("unbalance_kg_m", unbalance_kg_m, low=0.0, unit="kg*m")
     omega = _scalar("omega", omega, low=0.0, unit="rad/s")
+    if isinstance(dofs, (str, bytes)) or not isinstance(dofs, (tuple, list)) or len(dofs) != 2:
+        _v.fail("dofs", _v.shown(dofs), "an (x_dof, y_dof) pair of DOF names or indices, "
+                "e.g. ('x', 'y')", type_error=True)
     ix, iy = _resolve(tuple(dofs), rotor.dof_names, "unbalance")
     f = np.zeros(rotor.n_dofs, dtype=complex)
     f[ix], f[iy] = me * omega**2, -1j * me * omega**2
@@ -200,14 +235,17 @@ def self_consistent_response(rotor: SupportedRotor, force, omega, amplitudes_m) 
         f = np.asarray(force_of(wi), dtype=complex)
         if f.shape != (rotor.n_dofs,):
             raise ParameterError(f"force must have shape ({rotor.n_dofs},), got {f.shape}")
-        g = np.log(_implied_amplitude(rotor, wi, a, f)) - np.log(a)
-        bad = np.flatnonzero(~np.isfinite(g))
+        with np.errstate(divide="ignore"):     # zero force: implied amplitude 0, g = -inf
+            g = np.log(_implied_amplitude(rotor, wi, a, f)) - np.log(a)
+        bad = np.flatnonzero(~np.isfinite(g) & ~(g == -np.inf))
         nv = int(bad[0]) if bad.size else a.size  # valid prefix
         roots = []
         if nv and g[0] < 0:  # root below the grid: coefficients taken as constant there
             a_low = float(np.exp(g[0]) * a[0])
-            roots.append((a_low, float(g[1] - g[0]) / float(np.log(a[1] / a[0])) if nv > 1 else np.nan, True))
-        for i in np.flatnonzero(np.sign(g[: nv - 1]) * np.sign(g[1:nv]) < 0):
+            with np.errstate(invalid="ignore"):    # -inf - -inf (zero force): slope NaN
+                slope0 = float(g[1] - g[0]) / float(np.log(a[1] / a[0])) if nv > 1 else np.nan
+            roots.append((a_low, slope0, True))
+        for i in np.flatnonzero(np.sign(g[: max(nv - 1, 0)]) * np.sign(g[1:nv]) < 0):
             def resid(lna):
                 x = np.exp(lna)
                 return float(np.log(_implied_amplitude(rotor, wi, np.array([x]), f)[0]) - lna)

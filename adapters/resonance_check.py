@@ -23,7 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from foilcoeffs import ConvergenceWarning, HarmonicSettings
+from foilcoeffs import ConvergenceError, ConvergenceWarning, HarmonicSettings
+from foilcoeffs import _validate as _v
 from foilcoeffs.solvers.rotor_continuation import RotorSweep, rotor_arclength, rotor_sweep
 from foilcoeffs.solvers.rotor_system import Excitation, RotorSystem
 
@@ -82,8 +83,11 @@ class NonlinearCheck:
 
     @property
     def peak_error(self) -> float:
-        """Linear peak amplitude over the MHB one, minus 1 (dimensionless)."""
-        return self.linear_peak_amplitude / self.peak_amplitude - 1.0
+        """Linear peak amplitude over the MHB one, minus 1 (dimensionless); NaN if either is
+        missing or the MHB peak is zero."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.float64(self.linear_peak_amplitude) / np.float64(self.peak_amplitude) - 1.0
+        return float(r) if np.isfinite(r) else float("nan")
 
     @property
     def flagged_omegas(self) -> np.ndarray:
@@ -98,15 +102,28 @@ class NonlinearCheck:
 
     def summary(self) -> str:
         """Two sentences: the MHB answer and how far the linearisation is from it."""
-        s = (f"MHB ({self.harmonics} harmonics): peak {self.peak_amplitude * 1e6:.4g} um at "
-             f"{self.peak_omega:.4g} rad/s")
+        if np.isfinite(self.peak_amplitude):
+            s = (f"MHB ({self.harmonics} harmonics): peak {self.peak_amplitude * 1e6:.4g} um at "
+                 f"{self.peak_omega:.4g} rad/s")
+        else:
+            s = f"MHB ({self.harmonics} harmonics): no stable converged point, so no peak"
+        if not self.complete:
+            s += " (the arclength curve did not cover the span)"
         if self.folds:
             s += "; folds at " + ", ".join(f"{w:.4g}" for w in self.folds) + " rad/s (jumps)"
         if self.lift_off_omegas.size:
             s += f"; lift-off at {self.lift_off_omegas.size} of the frequencies"
-        s += (f". Linearisation: peak {self.linear_peak_amplitude * 1e6:.4g} um at "
-              f"{self.linear_peak_omega:.4g} rad/s ({100 * self.peak_error:+.1f} %); "
-              f"{int(self.comparison.flagged.sum())} of {len(self.comparison)} frequencies differ "
+        missing = int(self.comparison.linear_amplitude.isna().sum())
+        if np.isfinite(self.linear_peak_amplitude):
+            s += (f". Linearisation: peak {self.linear_peak_amplitude * 1e6:.4g} um at "
+                  f"{self.linear_peak_omega:.4g} rad/s")
+            s += f" ({100 * self.peak_error:+.1f} %)" if np.isfinite(self.peak_error) else ""
+        else:
+            s += ". Linearisation: no peak"
+        if missing:
+            s += (f", with no attracting amplitude inside its scan at {missing} of the frequencies "
+                  "(it passes lift-off or the grid there, so its peak is not the true one)")
+        s += (f"; {int(self.comparison.flagged.sum())} of {len(self.comparison)} frequencies differ "
               f"by more than {100 * FLAG_RTOL:g} %.")
         return s
 
@@ -127,7 +144,8 @@ def nonlinear_check(system: RotorSystem, excitation: Excitation, omega, linear_s
     excitation : Excitation
         The same forcing as the linear sweep (synchronous if unbalance).
     omega : array_like, shape (nw,)
-        The linear sweep's frequencies (rad/s), increasing.
+        The linear sweep's frequencies (rad/s); the arclength curve spans their
+        smallest to largest.
     linear_sweep : pandas.DataFrame
         ``ForcedResponse.sweep`` (columns ``omega``, ``amplitude_max``, ``n_solutions``).
     harmonics, samples : int
@@ -139,7 +157,11 @@ def nonlinear_check(system: RotorSystem, excitation: Excitation, omega, linear_s
     -------
     NonlinearCheck
     """
-    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    w = np.atleast_1d(_v.array("omega", omega, low=0.0, low_open=True, unit="rad/s",
+                               allow_empty=False, ndim=None)).ravel()
+    if len(linear_sweep) != w.size:
+        _v.fail("linear_sweep", f"a table of {len(linear_sweep)} rows",
+                f"one row per frequency of omega ({w.size})")
     st = HarmonicSettings(harmonics=harmonics, samples=samples)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)   # flagged in the table instead
@@ -157,9 +179,16 @@ def nonlinear_check(system: RotorSystem, excitation: Excitation, omega, linear_s
                          "mhb_lift_off": pts.result.lift_off.any(axis=1), "mhb_converged": conv,
                          "mhb_history_dependent": pts.result.history_dependent,
                          "relative_error": err, "flagged": flagged})
-    if w.size >= 2 and w[-1] > w[0]:
-        arc = rotor_arclength(system, excitation, float(w[0]), float(w[-1]), settings=st,
-                              max_step=max_step)
+    arc = None
+    if w.size >= 2 and w.max() > w.min():
+        try:
+            arc = rotor_arclength(system, excitation, float(w.min()), float(w.max()), settings=st,
+                                  max_step=max_step)
+        except ConvergenceError as exc:       # no converged start: keep the flagged points
+            warnings.warn(ConvergenceWarning(
+                f"nonlinear_check: no arclength curve ({exc}); folds were not searched, the "
+                "peak is taken from the converged stable points and complete=False"), stacklevel=2)
+    if arc is not None:
         curve = pd.DataFrame({"omega": arc.result.omega, "amplitude": _max_bump_amplitude(arc.result),
                               "stable": arc.stable, "lift_off": arc.result.lift_off.any(axis=1),
                               "max_multiplier": arc.floquet.max_modulus,
@@ -169,7 +198,7 @@ def nonlinear_check(system: RotorSystem, excitation: Excitation, omega, linear_s
         curve = pd.DataFrame({"omega": w, "amplitude": a_mhb, "stable": pts.stable,
                               "lift_off": comp.mhb_lift_off, "max_multiplier": pts.floquet.max_modulus,
                               "converged": conv})
-        folds, complete = (), True
+        folds, complete = (), not (w.size >= 2 and w.max() > w.min())
     good = curve[curve.stable & curve.converged]
     # The point sweep can hold a higher stable point than the curve's samples.
     cand = pd.concat([good[["omega", "amplitude"]],

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from foilcoeffs import HarmonicSettings, ParameterError
+from foilcoeffs import _validate as _v
 from foilcoeffs.solvers.rotor_continuation import RotorSweep, rotor_arclength, rotor_sweep
 from foilcoeffs.solvers.rotor_system import Excitation, RotorBump, RotorSystem
 from foilcoeffs.solvers.rotor_timeint import RotorTimeResult, integrate_rotor
@@ -97,7 +98,17 @@ def unbalance_excitation(rotor: SupportedRotor, unbalance, *, static_force=None)
         raise ParameterError("unbalance must be a non-empty dict {(x_dof, y_dof): m_e_kg_m}")
     ub = []
     for dofs, val in unbalance.items():
-        me, ph = (val, 0.0) if np.ndim(val) == 0 else tuple(val)
+        if isinstance(dofs, (str, bytes)) or not isinstance(dofs, tuple) or len(dofs) != 2:
+            _v.fail("unbalance key", _v.shown(dofs), "an (x_dof, y_dof) pair of DOF names or "
+                    "indices, e.g. ('x', 'y')", type_error=not isinstance(dofs, tuple))
+        if np.ndim(val) == 0:
+            me, ph = val, 0.0
+        else:
+            try:
+                me, ph = tuple(val)
+            except (TypeError, ValueError):
+                _v.fail(f"unbalance[{dofs!r}]", _v.shown(val), "m_e (kg*m) or a pair "
+                        "(m_e kg*m, phase rad)", type_error=True)
         ix, iy = _resolve(tuple(dofs), rotor.dof_names, "unbalance")
         ub.append((ix, iy, _scalar("unbalance m_e", me, low=0.0, unit="kg*m"),
                    _scalar("unbalance phase", ph, unit="rad")))
@@ -108,7 +119,7 @@ def unbalance_excitation(rotor: SupportedRotor, unbalance, *, static_force=None)
             for d, v in static_force.items():
                 f0[rotor.dof_index(d)] += _scalar(f"static_force[{d!r}]", v, unit="N")
         else:
-            f0 = np.asarray(static_force, dtype=float)
+            f0 = _v.real_array("static_force", static_force, unit="N")
             if f0.shape != (rotor.n_dofs,):
                 raise ParameterError(f"static_force must have shape ({rotor.n_dofs},), got {f0.shape}")
     return Excitation(static_force=f0, unbalance=tuple(ub))
@@ -155,10 +166,11 @@ def unbalance_response(rotor: SupportedRotor, unbalance, speeds, *, harmonics: i
     >>> bool(sw.result.converged.all()), bool(sw.stable.all())
     (True, True)
     """
+    _v.choice("method", method, ("sequential", "batch", "arclength"))
     system = rotor_system(rotor)
     ex = unbalance_excitation(rotor, unbalance, static_force=static_force)
     st = settings or HarmonicSettings(harmonics=harmonics, samples=samples)
-    w = np.atleast_1d(np.asarray(speeds, dtype=float))
+    w = _speeds(speeds)
     if method == "arclength":
         if w.size < 2:
             raise ParameterError("speeds needs at least a start and a stop for method='arclength'")
@@ -185,7 +197,19 @@ def unbalance_time_response(rotor: SupportedRotor, unbalance, speeds, *, static_
     """
     system = rotor_system(rotor)
     ex = unbalance_excitation(rotor, unbalance, static_force=static_force)
-    return integrate_rotor(system, ex, speeds, periods=periods, steps_per_period=steps_per_period)
+    return integrate_rotor(system, ex, _speeds(speeds), periods=periods,
+                           steps_per_period=steps_per_period)
+
+
+def _speeds(speeds) -> np.ndarray:
+    """Rotor speeds as a non-empty 1-D array of finite numbers > 0 (rad/s), named ``speeds``."""
+    w = _v.array("speeds", speeds, low=0.0, low_open=True, unit="rad/s")
+    if w.ndim > 1:
+        _v.fail("speeds", f"an array of shape {w.shape}", "a 1-D list of rotor speeds (rad/s)")
+    w = np.atleast_1d(w)
+    if w.size == 0:
+        _v.fail("speeds", "[] (no speed)", "at least one rotor speed (rad/s) > 0")
+    return w
 
 
 def supported_rotor_from_ross(ross_rotor, rings, *, name: str = "ross_rotor") -> SupportedRotor:

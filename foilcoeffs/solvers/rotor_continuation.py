@@ -133,8 +133,9 @@ def rotor_sweep(system: RotorSystem, excitation: Excitation, omega, *, speed=Non
     -------
     RotorSweep
     """
-    w = np.atleast_1d(_v.array("omega", omega, low=0.0, low_open=True, unit="rad/s")).ravel()
-    s = None if speed is None else np.broadcast_to(np.asarray(speed, dtype=float), w.shape)
+    w = np.atleast_1d(_v.array("omega", omega, low=0.0, low_open=True, unit="rad/s",
+                               allow_empty=False)).ravel()
+    s = None if speed is None else np.broadcast_to(_v.array("speed", speed, unit="rad/s"), w.shape)
     if method not in ("sequential", "batch"):
         raise ParameterError(f"method must be 'sequential' or 'batch', got {method!r}")
     lanes = _v.integer("lanes", lanes, low=1)
@@ -215,8 +216,14 @@ def rotor_arclength(system: RotorSystem, excitation: Excitation, omega_start: fl
     w0 = _v.scalar("omega_start", omega_start, low=0.0, low_open=True, unit="rad/s")
     w1 = _v.scalar("omega_stop", omega_stop, low=0.0, low_open=True, unit="rad/s")
     if w0 == w1:
-        raise ParameterError("omega_stop must differ from omega_start")
+        raise ParameterError(f"omega_stop = {w1!r} rad/s is not allowed; expected a frequency "
+                             f"different from omega_start = {w0!r} rad/s")
     fixed_speed = None if speed is None else _v.scalar("speed", speed, unit="rad/s")
+    step = _v.scalar("step", step, low=0.0, low_open=True)
+    max_step = _v.scalar("max_step", max_step, low=0.0, low_open=True)
+    min_step = _v.scalar("min_step", min_step, low=0.0, low_open=True)
+    max_points = _v.integer("max_points", max_points, low=2)
+    fold_tolerance = _v.scalar("fold_tolerance", fold_tolerance, low=0.0)
     n, h = system.n_dofs, settings.harmonics
     m = 2 * h + 1
     nm = n * m
@@ -343,6 +350,12 @@ def rotor_arclength(system: RotorSystem, excitation: Excitation, omega_start: fl
     fl = floquet_multipliers(system, res, settings) if stability else None
     if fl is not None:
         fl = _fold_verdict(fl, idx)
+    if not complete:
+        warnings.warn(ConvergenceWarning(
+            f"rotor_arclength stopped at omega = {float(w[-1])!r} rad/s after {w.size} points, "
+            f"before omega_stop = {w1!r} rad/s (max_points = {max_points}, or the step fell below "
+            f"min_step = {min_step!r}, or the curve turned back past omega_start); the sweep is "
+            "flagged complete=False"), stacklevel=2)
     return RotorSweep(res, fl, tuple(folds), complete)
 
 
