@@ -45,6 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from foilcoeffs import _validate as _v
 from foilcoeffs.errors import FoilcoeffsError, ParameterError
 
 from .stations import LinearSystem
@@ -247,12 +248,15 @@ def consistent_response(system, speed_rad_s, force, *, starts_m=None, previous=(
     -------
     ForcedPoint
     """
-    speed = float(speed_rad_s)
-    if not (np.isfinite(speed) and speed > 0):
-        raise ParameterError(f"speed_rad_s = {speed_rad_s!r}; allowed range (0, inf) rad/s")
+    speed = _v.scalar("speed_rad_s", speed_rad_s, low=0.0, low_open=True, unit="rad/s")
     f = np.asarray(force, dtype=complex)
     if f.shape != (system.n_dofs,):
         raise ParameterError(f"force has shape {f.shape}; allowed shape ({system.n_dofs},) (N)")
+    if not np.isfinite(f).all():
+        i = int(np.flatnonzero(~np.isfinite(f))[0])
+        _v.fail(f"force[{i}]", repr(complex(f[i])), "finite complex force phasors (N)", unit="N")
+    rtol = _v.scalar("rtol", rtol, low=0.0, low_open=True)
+    max_iterations = _v.integer("max_iterations", max_iterations, low=1)
     mats = system.base(speed)
     ns = len(system.stations)
     starts = [np.asarray(s.station_amplitudes_m) for s in previous]
@@ -279,6 +283,9 @@ def consistent_response(system, speed_rad_s, force, *, starts_m=None, previous=(
 
 def unbalance_force(system: LinearSystem, dofs, unbalance_kg_m: float, speed_rad_s: float, phase_rad=0.0):
     """Unbalance phasor ``m e Omega^2 e^{i phase} (1, -i)`` at an (x, y) DOF pair (N)."""
+    if isinstance(dofs, (str, bytes)) or not isinstance(dofs, (tuple, list)) or len(dofs) != 2:
+        _v.fail("dofs", _v.shown(dofs), "an (x_dof, y_dof) pair of DOF names or indices, "
+                "e.g. ('x', 'y')", type_error=True)
     ix, iy = (system.dof_index(d) for d in dofs)
     f = np.zeros(system.n_dofs, dtype=complex)
     amp = float(unbalance_kg_m) * float(speed_rad_s) ** 2 * np.exp(1j * phase_rad)
@@ -310,11 +317,10 @@ def unbalance_sweep(system: LinearSystem, speeds_rad_s, dofs, unbalance_kg_m, *,
     -------
     UnbalanceSweep
     """
-    w = np.asarray(speeds_rad_s, dtype=float).ravel()
-    if w.size == 0 or np.any(~np.isfinite(w)) or np.any(w <= 0):
-        raise ParameterError("speeds_rad_s must be one or more positive speeds (rad/s)")
-    if not (np.isfinite(unbalance_kg_m) and unbalance_kg_m >= 0):
-        raise ParameterError(f"unbalance_kg_m = {unbalance_kg_m!r}; allowed range [0, inf) kg*m")
+    w = _v.array("speeds_rad_s", speeds_rad_s, low=0.0, low_open=True, unit="rad/s",
+                 allow_empty=False).ravel()
+    unbalance_kg_m = _v.scalar("unbalance_kg_m", unbalance_kg_m, low=0.0, unit="kg*m")
+    phase_rad = _v.scalar("phase_rad", phase_rad, unit="rad")
     pts = [None] * w.size
     prev = ()
     for i in range(w.size):

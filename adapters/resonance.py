@@ -85,25 +85,33 @@ class ForcedResponse:
     sweep: pd.DataFrame
     check: object = None
 
-    @property
-    def peak_in_range(self) -> bool:
-        """The peak lies inside the scanned amplitudes: no frequency has ``exceeds_range``
-        and at least one has an attracting amplitude (else :attr:`peak_amplitude` raises)."""
+    def _beyond_range(self) -> np.ndarray:
+        """Frequencies with no attracting amplitude whose residual is still positive at the
+        largest valid amplitude: the response there passes lift-off or the grid."""
         sw = self.sweep
         over = sw["exceeds_range"].to_numpy(bool) if "exceeds_range" in sw else np.zeros(len(sw), bool)
-        return bool(not over.any() and np.isfinite(sw.amplitude_max.to_numpy(float)).any())
+        return over & ~np.isfinite(sw.amplitude_max.to_numpy(float))
+
+    @property
+    def peak_in_range(self) -> bool:
+        """The peak lies inside the scanned amplitudes: every frequency whose response
+        passes the scan (``exceeds_range``) still has an attracting amplitude inside it, and
+        some frequency has one (else :attr:`peak_amplitude` raises)."""
+        return bool(not self._beyond_range().any()
+                    and np.isfinite(self.sweep.amplitude_max.to_numpy(float)).any())
 
     def _peak_index(self) -> int:
         sw = self.sweep
-        over = sw["exceeds_range"].to_numpy(bool) if "exceeds_range" in sw else np.zeros(len(sw), bool)
+        over = self._beyond_range()
         if over.any():
             ws = sw.omega.to_numpy(float)[over]
             shown = ", ".join(f"{w:.6g}" for w in ws[:5]) + (", ..." if ws.size > 5 else "")
             raise LiftOffError(
                 f"peak_amplitude: at {int(over.sum())} of {len(sw)} frequencies ({shown} rad/s) the "
-                "self-consistent response passes the largest valid amplitude of the scan (the "
-                "support's lift-off, or the end of amplitudes_m), so the peak is not inside the "
-                "range; see sweep.exceeds_range and peak_in_range (or lower the excitation)")
+                "self-consistent response has no attracting amplitude inside the scan and passes "
+                "its largest valid amplitude (the support's lift-off, or the end of amplitudes_m), "
+                "so the peak is not inside the range; see sweep.exceeds_range and peak_in_range "
+                "(or lower the excitation)")
         a = sw.amplitude_max.to_numpy(float)
         if not np.isfinite(a).any():
             raise ConvergenceError(
@@ -115,9 +123,10 @@ class ForcedResponse:
     def peak_amplitude(self) -> float:
         """Largest attracting self-consistent amplitude of the sweep (m).
 
-        Raises :class:`foilcoeffs.LiftOffError` where the response passes the
-        scanned range at some frequency (``sweep.exceeds_range``): the peak is
-        then beyond lift-off or the grid, not the largest value found.
+        Raises :class:`foilcoeffs.LiftOffError` where, at some frequency, the
+        response has no attracting amplitude inside the scan and passes it
+        (``sweep.exceeds_range``): the peak is then beyond lift-off or the
+        grid, not the largest value found.
         """
         return float(self.sweep.amplitude_max.iloc[self._peak_index()])
 

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from foilcoeffs import _validate as _v
 from foilcoeffs.errors import OutOfRangeError, ParameterError
 
 from ._ss_checks import _resolve
@@ -75,6 +76,10 @@ class StuckAwareTable:
         c = np.empty(f.shape)
         for idx in np.ndindex(f.shape):
             fi, ai, si = float(f[idx]), float(a[idx]), float(s[idx])
+            if ai < 0.0 or ai == -np.inf:
+                _v.fail("amplitude_m" + (f"[{', '.join(map(str, idx))}]" if f.ndim else ""), repr(ai),
+                        "a finite real number >= 0.0 m (an amplitude is half the peak-to-peak "
+                        "motion)", unit="m")
             if ai < self.a_min:
                 k_stuck = self._stuck_below(fi, si)
                 if k_stuck is None:
@@ -154,8 +159,14 @@ class FoilStations:
             dirs, loads = [np.array([1.0, 0.0]), np.array([0.0, 1.0])], [load, load]
             names = [f"node{self.node}_x", f"node{self.node}_y"]
         else:
-            ang = np.atleast_1d(np.asarray(self.angle_rad, dtype=float))
-            ld = np.broadcast_to(np.asarray(self.static_load_n, dtype=float), ang.shape)
+            ang = np.atleast_1d(_v.array(f"bearing at node {self.node}: angle_rad", self.angle_rad,
+                                         unit="rad"))
+            ld = _v.array(f"bearing at node {self.node}: static_load_n", self.static_load_n, unit="N")
+            try:
+                ld = np.broadcast_to(ld, ang.shape)
+            except ValueError:
+                _v.fail(f"bearing at node {self.node}: static_load_n", f"an array of shape {ld.shape}",
+                        f"one load per angle_rad entry (shape {ang.shape}) or one load (N)")
             keep = ld > 0
             if not keep.any():
                 raise ParameterError(f"bearing at node {self.node}: every station has static load <= 0 N "
