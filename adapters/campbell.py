@@ -13,11 +13,13 @@ replacement for ROSS's ``run_critical_speed``).  ``system`` is anything
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
-from foilcoeffs.errors import FoilcoeffsError, ParameterError
+from foilcoeffs import _validate as _v
+from foilcoeffs.errors import ConvergenceWarning, FoilcoeffsError, ParameterError
 
 from .modal import FREQUENCY_RTOL, MAX_ITERATIONS, consistent_modes
 
@@ -86,7 +88,7 @@ def campbell(system, speeds_rad_s, *, n_modes=6, frequency_guess_rad_s=None, amp
     -------
     CampbellResult
     """
-    speeds = np.asarray(speeds_rad_s, dtype=float).ravel()
+    speeds = _v.array("speeds_rad_s", speeds_rad_s, unit="rad/s").ravel()
     if speeds.size == 0:
         raise ParameterError("speeds_rad_s is empty; allowed: one or more speeds (rad/s)")
     results = []
@@ -132,11 +134,24 @@ def critical_speeds(system, speed_range_rad_s, *, n_modes=6, n_grid=25, amplitud
         that speed, supports at ``speed_rad_s``).
     """
     from scipy.optimize import brentq
-    lo, hi = (float(v) for v in speed_range_rad_s)
+    rng = _v.array("speed_range_rad_s", speed_range_rad_s, unit="rad/s")
+    if rng.shape != (2,):
+        _v.fail("speed_range_rad_s", repr(speed_range_rad_s), "a pair (lo, hi) rad/s with 0 < lo < hi")
+    lo, hi = (float(v) for v in rng)
     if not (0.0 < lo < hi and np.isfinite(hi)):
         raise ParameterError(f"speed_range_rad_s = {speed_range_rad_s!r}; allowed: 0 < lo < hi rad/s")
-    grid = np.geomspace(lo, hi, int(n_grid))
+    n_grid = _v.integer("n_grid", n_grid, low=2)
+    xtol_rad_s = _v.scalar("xtol_rad_s", xtol_rad_s, low=0.0, low_open=True, unit="rad/s")
+    grid = np.geomspace(lo, hi, n_grid)
     cb = campbell(system, grid, n_modes=n_modes, amplitude_m=amplitude_m, rtol=rtol)
+    lost = ~cb.converged
+    if lost.any():
+        i, j = (int(v) for v in np.argwhere(lost)[0])
+        warnings.warn(ConvergenceWarning(
+            f"critical_speeds: {int(lost.sum())} of {lost.size} (speed, mode) points of the bracketing "
+            f"grid did not converge (first: mode {j} at {float(grid[i])!r} rad/s: "
+            f"{cb.results[i].modes[j].message if j < len(cb.results[i].modes) else 'mode missing'}); "
+            "a crossing inside them is not searched and may be missing"), stacklevel=2)
     out = []
     for j in range(cb.frequency_rad_s.shape[1]):
         g = cb.frequency_rad_s[:, j] - grid

@@ -248,7 +248,9 @@ def consistent_response(system, speed_rad_s, force, *, starts_m=None, previous=(
     -------
     ForcedPoint
     """
-    speed = _v.scalar("speed_rad_s", speed_rad_s, low=0.0, low_open=True, unit="rad/s")
+    speed = float(speed_rad_s)
+    if not (np.isfinite(speed) and speed > 0):
+        raise ParameterError(f"speed_rad_s = {speed_rad_s!r}; allowed range (0, inf) rad/s")
     f = np.asarray(force, dtype=complex)
     if f.shape != (system.n_dofs,):
         raise ParameterError(f"force has shape {f.shape}; allowed shape ({system.n_dofs},) (N)")

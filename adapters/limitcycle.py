@@ -25,13 +25,14 @@ a small perturbation along the unstable mode.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 from scipy.optimize import brentq
 
-from foilcoeffs import BumpModel, ParameterError
+from foilcoeffs import BumpModel, ConvergenceWarning, ParameterError
 
 from foilcoeffs import _validate as _v
 from ._ss_checks import _scalar
@@ -114,6 +115,7 @@ def growth_rates(rotor: SupportedRotor, radii_m, *, omega_guess_rad_s=None, max_
     r = np.atleast_1d(_v.array("radii_m", radii_m, low=0.0, low_open=True, unit="m"))
     if r.ndim != 1 or r.size == 0:
         _v.fail("radii_m", f"an array of shape {r.shape}", "a non-empty 1-D array of radii > 0 m")
+    max_iter = _v.integer("max_iter", max_iter, low=1)
     w0 = _guess_omega(rotor, r) if omega_guess_rad_s is None else _scalar(
         "omega_guess_rad_s", omega_guess_rad_s, low=0.0, low_open=True, unit="rad/s")
     lam, done, its = _self_consistent_modes(rotor, r, w0, max_iter)
@@ -150,6 +152,7 @@ def mode_eigenvalues(rotor: SupportedRotor, radius_m: float, *, omega_guess_rad_
         One eigenvalue per mode (upper half plane), sorted by frequency.
     """
     r = np.array([_scalar("radius_m", radius_m, low=0.0, low_open=True, unit="m")])
+    max_iter = _v.integer("max_iter", max_iter, low=1)
     w0 = _guess_omega(rotor, r) if omega_guess_rad_s is None else _scalar(
         "omega_guess_rad_s", omega_guess_rad_s, low=0.0, low_open=True, unit="rad/s")
     lam = _self_consistent_modes(rotor, r, w0, max_iter)[0][0]
@@ -315,6 +318,12 @@ def predict_limit_cycle(rotor: SupportedRotor, radii_m=None, *, n_radii: int = 1
     r = _default_radii(rotor, _v.integer("n_radii", n_radii, low=2)) if radii_m is None else \
         _v.axis("radii_m", radii_m, unit="m", low=0.0, low_open=True, min_len=2)
     curve = growth_rates(rotor, r, omega_guess_rad_s=omega_guess_rad_s)
+    if not curve.converged.all():
+        bad = ~curve.converged.to_numpy(bool)
+        warnings.warn(ConvergenceWarning(
+            f"predict_limit_cycle: the whirl-frequency fixed point did not converge at "
+            f"{int(bad.sum())} of {bad.size} radii (first {float(r[bad][0]):.4g} m); their growth "
+            "rates are used as they are: see curve.converged"), stacklevel=2)
     s = curve.growth_rate.to_numpy()
     w = curve.whirl_rad_s.to_numpy()
     sign = np.where(np.abs(s) <= NEUTRAL_RTOL * np.abs(w), 0.0, np.sign(s))

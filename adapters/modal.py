@@ -43,6 +43,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from foilcoeffs import _validate as _v
 from foilcoeffs.errors import FoilcoeffsError, ParameterError
 
 from .stations import LinearSystem
@@ -162,8 +163,16 @@ class _ModeScaledStations:
 
 def eigen(m, c, k):
     """Eigenvalues (1/s) and state eigenvectors of ``M q'' + C q' + K q = 0``, ``x = [q; q']``."""
+    m = _v.square("M", m, unit="kg")
     n = m.shape[0]
-    minv = np.linalg.solve(m, np.eye(n))
+    c = _v.square("C", c, unit="N*s/m", n=n)
+    k = _v.square("K", k, unit="N/m", n=n)
+    try:
+        minv = np.linalg.solve(m, np.eye(n))
+    except np.linalg.LinAlgError:
+        raise ParameterError(f"M (kg) is singular (smallest singular value "
+                             f"{float(np.linalg.svd(m, compute_uv=False).min())!r} kg); expected an "
+                             "invertible mass matrix: every DOF needs mass (or inertia)") from None
     a = np.block([[np.zeros((n, n)), np.eye(n)], [-minv @ k, -minv @ c]])
     ev, vec = np.linalg.eig(a)
     return ev, vec
@@ -325,12 +334,10 @@ def _iterate(matrices, speed, lam0, rtol, max_iterations, shape0=None):
 def _check_run(speed, n_modes, rtol, max_iterations):
     if not np.isfinite(speed) or speed < 0.0:
         raise ParameterError(f"speed_rad_s = {speed!r}; allowed range [0, inf) rad/s")
-    if n_modes is not None and (isinstance(n_modes, bool) or int(n_modes) != n_modes or n_modes < 1):
-        raise ParameterError(f"n_modes = {n_modes!r}; allowed: integers >= 1")
-    if not (0.0 < rtol < 1.0):
-        raise ParameterError(f"rtol = {rtol!r}; allowed range (0, 1)")
-    if int(max_iterations) < 1:
-        raise ParameterError(f"max_iterations = {max_iterations!r}; allowed: integers >= 1")
+    if n_modes is not None:
+        _v.integer("n_modes", n_modes, low=1)
+    _v.scalar("rtol", rtol, low=0.0, high=1.0, low_open=True, high_open=True)
+    _v.integer("max_iterations", max_iterations, low=1)
 
 
 def consistent_modes(system, speed_rad_s, *, n_modes=6, frequency_guess_rad_s=None, amplitude_m=None,
@@ -373,7 +380,8 @@ def consistent_modes(system, speed_rad_s, *, n_modes=6, frequency_guess_rad_s=No
     _check_run(speed, n_modes, rtol, max_iterations)
     matrices = system_matrices(system, amplitude_m=amplitude_m)
     if starts is None:
-        w0 = speed if frequency_guess_rad_s is None else float(frequency_guess_rad_s)
+        w0 = speed if frequency_guess_rad_s is None else _v.scalar(
+            "frequency_guess_rad_s", frequency_guess_rad_s, low=0.0, low_open=True, unit="rad/s")
         if not w0 > 0.0:
             raise ParameterError("frequency_guess_rad_s is needed at speed 0 (rad/s, > 0): the frequency "
                                  "of the starting eigen-solve that finds the modes")
