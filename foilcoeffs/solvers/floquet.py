@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
+from ..errors import ParameterError
 from ..model.forcelaw import play
 from .fourier import _basis
 from .rotor_hb import _distinct
@@ -196,6 +197,21 @@ def _expm_stack(A):
     return E
 
 
+def _check_pair(system, result, settings):
+    """The solutions must belong to the system and have the harmonics of ``settings``."""
+    Q = getattr(result, "coefficients", None)
+    if Q is None or np.ndim(Q) != 3:
+        raise ParameterError(f"result must be a RotorHBResult (coefficients of shape (P, n, 2 h + 1)), "
+                             f"got {type(result).__name__}")
+    if Q.shape[1] != system.n_dofs:
+        raise ParameterError(f"result has {Q.shape[1]} DOFs; the system has {system.n_dofs}")
+    h = (Q.shape[2] - 1) // 2
+    if h != settings.harmonics:
+        raise ParameterError(f"settings.harmonics = {settings.harmonics} is not allowed for a result "
+                             f"solved with {h} harmonics; expected the result's harmonics, e.g. "
+                             f"HarmonicSettings(harmonics={h})")
+
+
 def floquet_multipliers(system, result, settings: HarmonicSettings = HarmonicSettings()
                         ) -> FloquetResult:
     """Floquet multipliers of MHB solutions (monodromy of the piecewise-linear history).
@@ -218,6 +234,7 @@ def floquet_multipliers(system, result, settings: HarmonicSettings = HarmonicSet
     -------
     FloquetResult
     """
+    _check_pair(system, result, settings)
     Q = result.coefficients
     P, n, _ = Q.shape
     nb = len(system.bumps)
@@ -313,6 +330,7 @@ def _floquet_reference(system, result, settings: HarmonicSettings = HarmonicSett
     -------
     FloquetResult
     """
+    _check_pair(system, result, settings)
     Q = result.coefficients
     P, n, _ = Q.shape
     nb = len(system.bumps)

@@ -201,7 +201,8 @@ class Excitation:
             except (TypeError, ValueError):
                 raise ParameterError(f"unbalance entries are (ix, iy, m_e_kg_m, phase_rad), got {u!r}") \
                     from None
-            if not all(isinstance(i, (int, np.integer)) and i >= 0 for i in (ix, iy)) or ix == iy:
+            if not all(isinstance(i, (int, np.integer)) and not isinstance(i, (bool, np.bool_))
+                       and i >= 0 for i in (ix, iy)) or ix == iy:
                 raise ParameterError(f"unbalance DOFs must be two distinct indices >= 0, got {(ix, iy)!r}")
             ub.append((int(ix), int(iy), _v.scalar("unbalance m_e", me, low=0.0, unit="kg*m"),
                        _v.scalar("unbalance phase", ph, unit="rad")))
