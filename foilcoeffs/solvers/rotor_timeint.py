@@ -78,7 +78,9 @@ def integrate_rotor(system: RotorSystem, excitation: Excitation, omega, *, speed
     periods : int
         Forcing periods integrated, >= 2.
     steps_per_period : int
-        Time steps per period, >= 16.
+        Time steps per period, >= 16, and enough for the step to stay below the
+        explicit stability limit :func:`max_stable_step` at every ``omega``
+        (else :class:`~foilcoeffs.errors.ParameterError` names the minimum).
     initial : tuple, optional
         ``(q, v, nodes)`` as in :attr:`RotorTimeResult.state`, e.g. from a
         neighbouring point; default: at rest at the static point's guess
@@ -184,7 +186,8 @@ def max_stable_step(system: RotorSystem) -> float:
 
 
 def _check_step(system, w, ns):
-    """Refuse a step beyond the explicit stability limit (the run would overflow to NaN)."""
+    """Refuse a step beyond the explicit stability limit: the run would grow spuriously, to
+    NaN, or (where the growth makes the bumps slide) to a finite amplitude many times too large."""
     dt_max = max_stable_step(system)
     dt = 2.0 * np.pi / (w * ns)
     bad = np.flatnonzero(~(dt < dt_max))
@@ -195,8 +198,8 @@ def _check_step(system, w, ns):
             f"steps_per_period = {ns} is not allowed at omega = {float(w[i])!r} rad/s: the time step "
             f"{float(dt[i]):.3g} s is beyond the explicit stability limit {dt_max:.3g} s "
             f"(2 / w_max, w_max = {2.0 / dt_max:.6g} rad/s with every bump stuck at k1), so the "
-            f"response would grow without bound numerically; expected steps_per_period >= {need} "
-            f"at this omega")
+            f"response would grow numerically (to NaN, or to a wrong finite amplitude once the bumps "
+            f"slide); expected steps_per_period >= {need} at this omega")
 
 
 def initial_state(system: RotorSystem, result, settings=None):
