@@ -88,6 +88,22 @@ def test_integrate_rotor_refuses_a_non_finite_initial_state():
         rt.integrate_rotor(s, ex, [300.0], periods=2, steps_per_period=128, initial=(q, st[1], st[2]))
 
 
+def test_a_drifting_lifted_off_mass_is_not_settled():
+    # A mass on one bump with no static load: one kick of the bump and it flies off at constant
+    # speed.  Before: settled=True with "amplitude" 31 um, the drift per period, every period.
+    # The periodic answer is the free mass F / (m w^2) = 7.4 um (closed form).
+    s = _one_dof()
+    w, f1 = 300.0, 10.0
+    r = rt.integrate_rotor(s, Excitation(cosine_force=[f1]), [w], periods=40, steps_per_period=64)
+    free = f1 / (fc.NOMINAL_MASS_KG * w**2)
+    assert r.lift_off.all() and not r.settled[0]
+    assert r.drift[0] > r.amplitude[0, 0] > 2.0 * free
+    # A periodic, sliding response still settles, and closes to rounding.
+    ok = rt.integrate_rotor(s, Excitation(static_force=[100.0], cosine_force=[f1]), [500.0],
+                            periods=100, steps_per_period=64)
+    assert ok.settled[0] and ok.drift[0] <= 1e-9 * ok.amplitude[0, 0]
+
+
 # -- rotor_mhb: speeds, unbalance, static force, method ---------------------------------
 
 @pytest.mark.parametrize("speeds, exc, pattern", [

@@ -22,11 +22,19 @@ from ..errors import ParameterError
 from .rotor_hb import _check_points
 from .rotor_system import Excitation, RotorSystem
 
-__all__ = ["RotorTimeResult", "integrate_rotor", "initial_state", "SETTLE_RTOL", "max_stable_step"]
+__all__ = ["RotorTimeResult", "integrate_rotor", "initial_state", "SETTLE_RTOL", "DRIFT_RTOL",
+           "max_stable_step"]
 
 #: A point counts as settled when its amplitudes over the last two periods
 #: differ by less than this fraction (dimensionless).
 SETTLE_RTOL = 1e-4
+
+#: ... and its displacement at the end of the last period is back where the period
+#: began to this fraction of the largest amplitude (dimensionless): a journal that
+#: has lifted off and drifts away at constant speed shows the same "amplitude" (the
+#: drift per period) every period, but its motion does not close.  A transient small
+#: enough to pass SETTLE_RTOL leaves a closure error orders of magnitude below this.
+DRIFT_RTOL = 1e-2
 
 
 @dataclass(frozen=True)
@@ -42,13 +50,18 @@ class RotorTimeResult:
     previous_amplitude : ndarray, shape (P, n)
         The same over the period before (m).
     settled : ndarray of bool, shape (P,)
-        The two agree to :data:`SETTLE_RTOL` (of the largest amplitude).
+        The two agree to :data:`SETTLE_RTOL` (of the largest amplitude), and the
+        motion closes over the last period to :data:`DRIFT_RTOL` (see ``drift``).
     lift_off : ndarray of bool, shape (P, nb)
         The bump lost contact during the last period.
     last_period : ndarray, shape (P, steps_per_period + 1, n)
         Displacement over the last period (m), from ``t = (periods - 1) T``.
     state : tuple of ndarray
         ``(q, v, nodes)`` at the end, to continue a run.
+    drift : ndarray, shape (P,)
+        Largest ``|q(end) - q(start)|`` of the last period over the DOFs (m):
+        zero for a periodic response; a lifted-off journal drifting away shows
+        it here (and is not ``settled``).
     """
 
     omega: np.ndarray
@@ -59,6 +72,7 @@ class RotorTimeResult:
     lift_off: np.ndarray
     last_period: np.ndarray
     state: tuple
+    drift: np.ndarray | None = None
 
 
 def integrate_rotor(system: RotorSystem, excitation: Excitation, omega, *, speed=None,
@@ -163,9 +177,11 @@ def integrate_rotor(system: RotorSystem, excitation: Excitation, omega, *, speed
     amp = 0.5 * (last.max(axis=0) - last.min(axis=0))
     amp_prev = 0.5 * (prev.max(axis=0) - prev.min(axis=0))
     ref = np.maximum(amp.max(axis=1, keepdims=True), 1e-300)
-    settled = (np.abs(amp - amp_prev) / ref).max(axis=1) <= SETTLE_RTOL
+    drift = np.abs(last[-1] - last[0]).max(axis=1)
+    settled = ((np.abs(amp - amp_prev) / ref).max(axis=1) <= SETTLE_RTOL) \
+        & (drift <= DRIFT_RTOL * ref[:, 0])
     return RotorTimeResult(w, s, amp, amp_prev, settled, tipmin <= 0.0,
-                           np.transpose(last, (1, 0, 2)), (q, v, nodes))
+                           np.transpose(last, (1, 0, 2)), (q, v, nodes), drift)
 
 
 def max_stable_step(system: RotorSystem) -> float:
