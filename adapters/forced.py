@@ -138,7 +138,7 @@ class UnbalanceSweep:
 
     def amplitude(self, dof_index: int, which: str = "max") -> np.ndarray:
         """Response amplitude of a DOF per speed (m), of the largest or smallest solution."""
-        pick = max if which == "max" else min
+        pick = max if _v.choice("which", which, ("max", "min")) == "max" else min
         return np.array([pick(s.amplitude(dof_index) for s in p.solutions) if p.solutions else np.nan
                          for p in self.points])
 

@@ -291,7 +291,9 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
     nf = _v.integer("floquet_samples", floquet_samples, low=st.samples)
     fst = dataclasses.replace(st, samples=nf)
     na = _v.integer("n_amplitudes", n_amplitudes, low=4)
-    pred = limitcycle.predict_limit_cycle(rotor) if prediction is None else prediction
+    pred = limitcycle.predict_limit_cycle(rotor) if prediction is None else _v.instance(
+        "prediction", prediction, limitcycle.LimitCyclePrediction,
+        "a LimitCyclePrediction from foilcoeffs.adapters.limitcycle.predict_limit_cycle")
     lo = _GRID_LOW * min(r.stick_radius_m for r in rings)
     hi = _GRID_HIGH * min(r.liftoff_radius_m for r in rings)
     grid = np.geomspace(lo, hi, na)

@@ -391,3 +391,30 @@ def test_floquet_harmonics_mismatch():
 def test_excitation_refuses_boolean_dofs():
     with pytest.raises(ParameterError, match=r"unbalance DOFs must be two distinct indices"):
         Excitation(unbalance=((True, 0, 1e-4, 0.0),))
+
+
+# -- whirl_hb / forced results / autonomous guesses ---------------------------------------
+
+def test_limit_cycles_prediction_type():
+    # Before: AttributeError 'int' object has no attribute 'status'.
+    with pytest.raises(ParameterTypeError, match=r"prediction = 3 \(int\) is not allowed; expected a "
+                                                 r"LimitCyclePrediction"):
+        from foilcoeffs.adapters import whirl_hb
+        whirl_hb.limit_cycles(limitcycle.validation_rotor(1e6), prediction=3)
+
+
+def test_unbalance_sweep_amplitude_which():
+    # Before: any value other than "max" silently meant "min".
+    sw = forced.UnbalanceSweep(np.array([300.0]), (forced.ForcedPoint(300.0, (), ()),), ())
+    assert np.isnan(sw.amplitude(0, "min")).all()
+    with pytest.raises(ParameterError, match=r"which = 'mean' is not allowed; expected one of 'max', 'min'"):
+        sw.amplitude(0, "mean")
+
+
+def test_autonomous_complex_guess_must_be_finite():
+    from foilcoeffs.solvers.rotor_autonomous import solve_limit_cycle
+    s = RotorSystem(np.eye(2), np.zeros((2, 2)), np.zeros((2, 2)),
+                    [RotorBump((0, 1), a, MODEL, 2e-5) for a in (0.0, np.pi / 2, np.pi, 1.5 * np.pi)])
+    kd = np.array([[0.0, 1e6], [-1e6, 0.0]])
+    with pytest.raises(ParameterError, match=r"initial\[1\] = \(nan\+0j\) m is not allowed"):
+        solve_limit_cycle(s, kd, np.array([1e-6 + 0j, np.nan + 0j]), 3000.0)

@@ -287,6 +287,10 @@ def _initial_harmonics(initial, n, m):
     if np.iscomplexobj(a):
         if a.shape != (n,):
             raise ParameterError(f"initial mode shape has shape {a.shape}; expected ({n},)")
+        if not np.isfinite(a).all():
+            i = int(np.flatnonzero(~np.isfinite(a))[0])
+            raise ParameterError(f"initial[{i}] = {complex(a[i])!r} m is not allowed; expected a "
+                                 "finite complex mode shape (m)")
         Q = np.zeros((n, m))
         Q[:, 1], Q[:, 2] = a.real, -a.imag
         return Q
