@@ -244,6 +244,10 @@ def self_consistent_response(rotor: SupportedRotor, force, omega, amplitudes_m) 
         f = np.asarray(force_of(wi), dtype=complex)
         if f.shape != (rotor.n_dofs,):
             raise ParameterError(f"force must have shape ({rotor.n_dofs},), got {f.shape}")
+        if not np.isfinite(f).all():
+            i = int(np.flatnonzero(~np.isfinite(f))[0])
+            _v.fail(f"force[{i}] at omega = {float(wi)!r} rad/s", repr(complex(f[i])),
+                    "finite complex force phasors (N)", unit="N")
         with np.errstate(divide="ignore"):     # zero force: implied amplitude 0, g = -inf
             g = np.log(_implied_amplitude(rotor, wi, a, f)) - np.log(a)
         bad = np.flatnonzero(~np.isfinite(g) & ~(g == -np.inf))

@@ -418,3 +418,12 @@ def test_autonomous_complex_guess_must_be_finite():
     kd = np.array([[0.0, 1e6], [-1e6, 0.0]])
     with pytest.raises(ParameterError, match=r"initial\[1\] = \(nan\+0j\) m is not allowed"):
         solve_limit_cycle(s, kd, np.array([1e-6 + 0j, np.nan + 0j]), 3000.0)
+
+
+def test_self_consistent_response_force_must_be_finite():
+    # Before: a NaN force looked like lift-off at the first grid amplitude: no solution, no message.
+    rot = _readme_rotor()
+    with pytest.raises(ParameterError, match=r"force\[0\] at omega = 300.0 rad/s = \(nan\+0j\) N "
+                                             r"is not allowed"):
+        resonance.self_consistent_response(rot, np.array([np.nan, 0.0]), [300.0],
+                                           np.geomspace(1e-7, 1e-4, 20))
