@@ -427,3 +427,14 @@ def test_self_consistent_response_force_must_be_finite():
                                              r"is not allowed"):
         resonance.self_consistent_response(rot, np.array([np.nan, 0.0]), [300.0],
                                            np.geomspace(1e-7, 1e-4, 20))
+
+
+def test_initial_state_harmonics_mismatch():
+    s = _one_dof()
+    r = solve_rotor(s, Excitation(static_force=[100.0], cosine_force=[10.0]), [300.0],
+                    settings=HarmonicSettings(harmonics=8))
+    with pytest.raises(ParameterError, match=r"settings.harmonics = 4 is not allowed for a result "
+                                             r"solved with 8 harmonics"):
+        rt.initial_state(s, r, HarmonicSettings(harmonics=4))
+    q, v, nodes = rt.initial_state(s, r)
+    assert np.isfinite(q).all() and np.isfinite(v).all()

@@ -234,6 +234,9 @@ def initial_state(system: RotorSystem, result, settings=None):
     from .aft import aft
     from .settings import HarmonicSettings
     st = settings or HarmonicSettings(harmonics=result.harmonics)
+    if st.harmonics != result.harmonics:
+        raise ParameterError(f"settings.harmonics = {st.harmonics} is not allowed for a result solved "
+                             f"with {result.harmonics} harmonics; expected the result's harmonics")
     Q = result.coefficients
     P, n, m = Q.shape
     k = np.arange(1, result.harmonics + 1)
