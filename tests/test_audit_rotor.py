@@ -70,10 +70,12 @@ def test_the_stability_limit_is_the_real_one(monkeypatch):
     me, w = 1e-5, 50.0
     ex = Excitation(unbalance=((0, 1, me, 0.0),))
     y_exact = me * w**2 / (2 * MODEL.k1 - 0.1 * w**2)      # stuck, quasi-static, closed form
-    ok = rt.integrate_rotor(s, ex, [w], periods=4, steps_per_period=690)
+    with pytest.warns(ConvergenceWarning, match=r"did not settle"):   # undamped: transient stays
+        ok = rt.integrate_rotor(s, ex, [w], periods=4, steps_per_period=690)
     assert ok.amplitude[0, 1] == pytest.approx(y_exact, rel=QUASI_STATIC_RTOL)
     monkeypatch.setattr(rt, "_check_step", lambda *a: None)     # the old behaviour
-    bad = rt.integrate_rotor(s, ex, [w], periods=4, steps_per_period=660)
+    with pytest.warns(ConvergenceWarning, match=r"did not settle"):
+        bad = rt.integrate_rotor(s, ex, [w], periods=4, steps_per_period=660)
     assert np.isfinite(bad.amplitude).all() and not bad.lift_off.any()
     assert bad.amplitude[0, 1] > WRONG_FACTOR * y_exact
 
@@ -81,7 +83,8 @@ def test_the_stability_limit_is_the_real_one(monkeypatch):
 def test_integrate_rotor_refuses_a_non_finite_initial_state():
     s = _light_rotor()
     ex = Excitation(unbalance=((0, 1, 1e-5, 0.0),))
-    st = rt.integrate_rotor(s, ex, [300.0], periods=2, steps_per_period=128).state
+    with pytest.warns(ConvergenceWarning, match=r"did not settle"):
+        st = rt.integrate_rotor(s, ex, [300.0], periods=2, steps_per_period=128).state
     q = np.array(st[0])
     q[0, 0] = np.nan
     with pytest.raises(ParameterError, match=r"initial = \(q, v, nodes\) holds NaN or inf"):
@@ -94,7 +97,9 @@ def test_a_drifting_lifted_off_mass_is_not_settled():
     # The periodic answer is the free mass F / (m w^2) = 7.4 um (closed form).
     s = _one_dof()
     w, f1 = 300.0, 10.0
-    r = rt.integrate_rotor(s, Excitation(cosine_force=[f1]), [w], periods=40, steps_per_period=64)
+    with pytest.warns(ConvergenceWarning, match=r"1 of 1 points did not settle in 40 periods .*"
+                                                r"drift 6.2\de-05 m .*a bump lifted off"):
+        r = rt.integrate_rotor(s, Excitation(cosine_force=[f1]), [w], periods=40, steps_per_period=64)
     free = f1 / (fc.NOMINAL_MASS_KG * w**2)
     assert r.lift_off.all() and not r.settled[0]
     assert r.drift[0] > r.amplitude[0, 0] > 2.0 * free
@@ -102,6 +107,17 @@ def test_a_drifting_lifted_off_mass_is_not_settled():
     ok = rt.integrate_rotor(s, Excitation(static_force=[100.0], cosine_force=[f1]), [500.0],
                             periods=100, steps_per_period=64)
     assert ok.settled[0] and ok.drift[0] <= 1e-9 * ok.amplitude[0, 0]
+
+
+def test_a_diverging_run_warns():
+    # Negative linear stiffness beyond the bump's k1: statically unstable, the run grows to
+    # 3e134 m.  Before: only settled=False.  The MHB of the same system is flagged unstable.
+    s = RotorSystem([[15.0]], [[10.0]], [[-1e7]], [RotorBump((0,), 0.0, MODEL)])
+    ex = Excitation(static_force=[100.0], cosine_force=[10.0])
+    with pytest.warns(ConvergenceWarning, match=r"integrate_rotor: 1 of 1 points did not settle"):
+        r = rt.integrate_rotor(s, ex, [300.0], periods=20, steps_per_period=64)
+    assert not r.settled[0] and r.amplitude[0, 0] > 1.0
+    assert not rotor_sweep(s, ex, [300.0]).stable[0]
 
 
 # -- rotor_mhb: speeds, unbalance, static force, method ---------------------------------

@@ -29,8 +29,11 @@ run.  The plain-matrix set-up lives here (solvers layer) so that
 from __future__ import annotations
 
 import time
+import warnings
 
 import numpy as np
+
+from ..errors import ConvergenceWarning
 
 from ..model.closedform import energy_coefficients
 from ..model.forcelaw import BumpModel
@@ -44,6 +47,13 @@ __all__ = ["rotor_mhb_bench", "bench_rotor", "linearised_unbalance_response", "A
 
 #: Bench case constants (SI).
 _MASS_KG, _DAMPING, _PRELOAD_N, _UNBALANCE = 15.0, 300.0, 100.0, 3e-4
+
+
+def _integrate(*args, **kwargs):
+    """:func:`integrate_rotor` without its not-settled warning: the bench counts settled points."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        return integrate_rotor(*args, **kwargs)
 
 
 def bench_rotor(model: BumpModel | None = None):
@@ -181,8 +191,8 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
     # Time integration, cheapest first, until it is as accurate as the headline MHB row.
     ti_runs = []
     for periods, steps in _TI_LADDER:
-        tt, tr = _best(lambda: integrate_rotor(system, ex, w, periods=periods,
-                                               steps_per_period=steps), 1)
+        tt, tr = _best(lambda: _integrate(system, ex, w, periods=periods,
+                                          steps_per_period=steps), 1)
         emax, _ = _errors(tr.amplitude[:, 0], ref)
         ti_runs.append(dict(time=tt, error=emax, periods=periods, steps=steps,
                             settled=int(tr.settled.sum()), n=n))
@@ -192,8 +202,8 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
     ti4 = _pairing(ti_runs, mhb[_MHB_ISSUE]["error"])
     for run in {id(r): r for r in (ti_acc, ti4) if r is not None}.values():
         if rep > 1:           # the paired settings again: best of ``rep`` like the MHB rows
-            tt, _ = _best(lambda: integrate_rotor(system, ex, w, periods=run["periods"],
-                                                  steps_per_period=run["steps"]), rep - 1)
+            tt, _ = _best(lambda: _integrate(system, ex, w, periods=run["periods"],
+                                             steps_per_period=run["steps"]), rep - 1)
             run["time"] = min(run["time"], tt)
 
     def ti_name(run):
@@ -223,8 +233,8 @@ def rotor_mhb_bench(quick: bool = False, *, speeds=None, verbose: bool = False) 
         pick = w[np.linspace(0, n, 4, endpoint=False).astype(int)]
         t1 = time.perf_counter()
         for wi in pick:
-            integrate_rotor(system, ex, [wi], periods=ti_acc["periods"],
-                            steps_per_period=ti_acc["steps"])
+            _integrate(system, ex, [wi], periods=ti_acc["periods"],
+                       steps_per_period=ti_acc["steps"])
         single = pick.size / (time.perf_counter() - t1)
         rows.append(_row(f"  the same MHB sweep ({h_acc[0]} harmonics) beside time integration one "
                          "speed at a time", rate(h_acc), "pts/s", single,
@@ -281,7 +291,7 @@ def _undamped_row(system, ex, w, h):
                                                                              samples=h[1]),
                                       stability=False), 1)
     periods, steps = _UNDAMPED_TI
-    tt, tr = _best(lambda: integrate_rotor(bare, ex, w, periods=periods, steps_per_period=steps), 1)
+    tt, tr = _best(lambda: _integrate(bare, ex, w, periods=periods, steps_per_period=steps), 1)
     settled = int(tr.settled.sum())
     return _row(f"  extra: the same rotor WITHOUT the {_DAMPING:.0f} N*s/m damper, MHB {h[0]} harmonics "
                 f"({int(sw.result.converged.sum())}/{n} converged)",

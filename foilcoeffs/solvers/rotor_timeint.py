@@ -13,12 +13,13 @@ and compared with the one before to say whether it has settled.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from .. import _validate as _v
-from ..errors import ParameterError
+from ..errors import ConvergenceWarning, ParameterError
 from .rotor_hb import _check_points
 from .rotor_system import Excitation, RotorSystem
 
@@ -103,6 +104,9 @@ def integrate_rotor(system: RotorSystem, excitation: Excitation, omega, *, speed
     Returns
     -------
     RotorTimeResult
+        Points that did not settle (diverged, drifting, or still in their
+        transient) are flagged ``settled=False`` and named in a
+        :class:`~foilcoeffs.errors.ConvergenceWarning`.
     """
     w, s = _check_points(system, excitation, omega, speed)
     npd = _v.integer("periods", periods, low=2)
@@ -180,6 +184,18 @@ def integrate_rotor(system: RotorSystem, excitation: Excitation, omega, *, speed
     drift = np.abs(last[-1] - last[0]).max(axis=1)
     settled = ((np.abs(amp - amp_prev) / ref).max(axis=1) <= SETTLE_RTOL) \
         & (drift <= DRIFT_RTOL * ref[:, 0])
+    if not settled.all():
+        i = int(np.flatnonzero(~settled)[0])
+        with np.errstate(invalid="ignore"):
+            change = float((np.abs(amp[i] - amp_prev[i]) / ref[i]).max())
+        why = ("the response is not finite" if not np.isfinite(amp[i]).all() else
+               f"amplitude change {change:.3g} over the last period (allowed {SETTLE_RTOL:g}), "
+               f"drift {float(drift[i]):.3g} m (allowed {DRIFT_RTOL:g} x {float(ref[i, 0]):.3g} m)")
+        warnings.warn(ConvergenceWarning(
+            f"integrate_rotor: {int((~settled).sum())} of {P} points did not settle in {npd} periods "
+            f"(first at omega = {float(w[i])!r} rad/s: {why}"
+            + ("; a bump lifted off" if (tipmin[i] <= 0.0).any() else "")
+            + "); they are flagged settled=False"), stacklevel=2)
     return RotorTimeResult(w, s, amp, amp_prev, settled, tipmin <= 0.0,
                            np.transpose(last, (1, 0, 2)), (q, v, nodes), drift)
 
