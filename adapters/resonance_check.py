@@ -122,7 +122,7 @@ class NonlinearCheck:
             s += ". Linearisation: no peak"
         if missing:
             s += (f", with no attracting amplitude inside its scan at {missing} of the frequencies "
-                  "(it passes lift-off or the grid there, so its peak is not the true one)")
+                  "(its peak may lie there, beyond lift-off or the grid)")
         s += (f"; {int(self.comparison.flagged.sum())} of {len(self.comparison)} frequencies differ "
               f"by more than {100 * FLAG_RTOL:g} %.")
         return s
