@@ -61,6 +61,13 @@ _START_RATIOS = (1.3, 2.0, 4.0, 8.0, 20.0, 60.0)
 #: Fewest samples in a regime (sliding up, sliding down, stuck) for the
 #: parameters resting on it to count as identified.
 MIN_REGIME_SAMPLES = 2
+#: A fitted loop whose relative hysteresis ``(k_L - k_U) / k_L`` is below this has no
+#: measurable friction: it is one elastic spring, and k1, k2, gamma_mu are not separated.
+#: (A bump with gamma_mu = 1e-4 and k2 / k1 = 1/6 still gives 1.7e-4, far above it.)
+MIN_HYSTERESIS = 1e-6
+#: A loop with more than this fraction of its loading-leg samples below the unloading
+#: leg at the same displacement runs anticlockwise (it would generate energy).
+ANTICLOCKWISE_FRACTION = 0.9
 
 
 # -- input checks and legs -------------------------------------------------------
@@ -172,6 +179,33 @@ def slope_guess(displacement_m, force_n, legs=None):
     off = [z for s in (1, -1) for z in zeros[s]]
     return {"k_L": med(slopes[1]), "k_U": med(slopes[-1]), "k1": med(trans),
             "offset_m": med(off) if off else 0.0}
+
+
+def _anticlockwise_fraction(d, f, legs):
+    """Fraction of loading-leg samples below the adjacent unloading leg, and their count.
+
+    Only the middle 80 % of the displacement range two adjacent legs share is
+    compared, away from the reversals.  A friction loop runs clockwise
+    (loading above unloading), so the fraction is near 0; noise on a loop
+    without hysteresis gives about 0.5.
+    """
+    below = total = 0
+    for (a0, b0, s0), (a1, b1, s1) in zip(legs[:-1], legs[1:]):
+        up, dn = ((a0, b0), (a1, b1)) if s0 > 0 else ((a1, b1), (a0, b0))
+        du, fu = d[up[0]:up[1] + 1], f[up[0]:up[1] + 1]
+        dd, fd = d[dn[0]:dn[1] + 1], f[dn[0]:dn[1] + 1]
+        lo, hi = max(du.min(), dd.min()), min(du.max(), dd.max())
+        if not hi > lo:
+            continue
+        lo, hi = lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo)
+        sel = (du >= lo) & (du <= hi)
+        if not sel.any():
+            continue
+        order = np.argsort(dd, kind="stable")
+        f_dn = np.interp(du[sel], dd[order], fd[order])
+        below += int(np.sum(fu[sel] < f_dn))
+        total += int(sel.sum())
+    return (below / total if total else 0.0), total
 
 
 def _from_slopes(kl, ku, k1):
@@ -324,6 +358,18 @@ def fit_bump_model(displacement_m, force_n, *, offset: bool = True, initial_bran
             f"displacement_m (from {float(d.min())!r} to {float(d.max())!r} m) has {which}: the loop needs both "
             "a loading and an unloading leg to separate friction from the springs")
     first_up = {"auto": legs[0][2] > 0, "loading": True, "unloading": False}[initial_branch]
+    if np.ptp(fm) == 0.0:
+        raise ParameterError(
+            f"force_n is constant ({float(fm[0])!r} N at all {fm.size} samples): not allowed; "
+            "expected a force that rises with displacement_m on the loading legs (is the force "
+            "column the right one?)")
+    frac, n_cmp = _anticlockwise_fraction(d, fm, legs)
+    if n_cmp >= 10 and frac > ANTICLOCKWISE_FRACTION:
+        raise ParameterError(
+            f"the loop runs anticlockwise: at {frac:.0%} of {n_cmp} compared samples the loading "
+            "force lies below the unloading force at the same displacement, so the loop would "
+            "generate energy; expected a clockwise friction loop (check the time order of the "
+            "samples and the signs of displacement_m and force_n)")
 
     fscale = float(np.max(np.abs(fm))) or 1.0
     dscale = float(np.ptp(d))
@@ -389,8 +435,14 @@ def fit_bump_model(displacement_m, force_n, *, offset: bool = True, initial_bran
         new_keep = np.abs(r_all) <= outlier_sigma * sig
         if new_keep.sum() <= n_par + 1:
             new_keep = every
-        sol = least_squares(resid, t, jac=jac, args=(new_keep,), bounds=(lo, hi), method="trf",
-                            x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=500)
+        try:
+            sol = least_squares(resid, t, jac=jac, args=(new_keep,), bounds=(lo, hi), method="trf",
+                                x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=500)
+        except ParameterError as exc:        # a step overflowed k1 or k2 (exp of a huge log)
+            raise ParameterError(
+                f"fit_bump_model: the refit diverged ({exc}); the loop shows no friction "
+                "hysteresis the model can describe (check that force_n rises with displacement_m "
+                "on the loading legs and that the loop is clockwise)") from None
         t = sol.x
         if np.array_equal(new_keep, keep):
             break
@@ -418,6 +470,18 @@ def _finish_loop(model, off, d, fm, keep, first_up, offset):
             reasons.append(f"only {info[key]} samples slide on a {word} branch (the loop never "
                            f"slides while {word}), so friction cannot be separated from k2")
     cov, stderr, derived = _covariance(J, s2, names, model)
+    k_l, k_u = model.loading_stiffness, model.unloading_stiffness
+    hyst = (k_l - k_u) / k_l
+    if not hyst >= MIN_HYSTERESIS:
+        # One elastic spring: k1 and k2 are not separated.  gamma_mu ~ 0 says so correctly
+        # (no friction); any other gamma_mu rides on k2 -> inf and means nothing.
+        free = model.gamma_mu >= MIN_HYSTERESIS
+        bad.update(("k1", "k2", "gamma_mu") if free else ("k1", "k2"))
+        reasons.append(f"the fitted loop has no measurable hysteresis ((k_L - k_U) / k_L = "
+                       f"{hyst:.3g}, below {MIN_HYSTERESIS:g}): the data are one elastic spring of "
+                       f"{k_l:.6g} N/m, so k1 and k2 are not separated"
+                       + (f" and gamma_mu = {model.gamma_mu:.3g} is arbitrary (it has no "
+                          "visible effect on the loop)" if free else ""))
     for name, se in stderr.items():
         val = getattr(model, name, None) if name != "offset_m" else None
         if name in ("k1", "k2") and not se <= MAX_RELATIVE_STDERR * val:

@@ -1,0 +1,62 @@
+"""Audit B: numbers that should never come back, and unclear errors (bump, table and hardware
+level, and the command line).  Each test is one defect found by the audit: the input, and the
+flag or the error (type and message) that now comes back instead of a number or a traceback.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import foilcoeffs as fc
+from foilcoeffs.errors import ParameterError
+
+TRUE = fc.BumpModel(6e6, 1e6, 0.22)
+
+
+def _loop():
+    """Two loading and two unloading legs of the nominal bump (m, N), noise free."""
+    x = np.concatenate([np.linspace(8e-6, 1e-4, 80), np.linspace(1e-4, 3e-5, 60)[1:],
+                        np.linspace(3e-5, 1e-4, 60)[1:], np.linspace(1e-4, 2e-5, 60)[1:]])
+    f, _ = TRUE.force(x)
+    return x, f
+
+
+# -- fit_bump_model ----------------------------------------------------------------
+
+def test_fit_constant_force_is_a_parameter_error_not_zerodivision():
+    # Before: ZeroDivisionError (a traceback from the CLI).
+    d, f = _loop()
+    with pytest.raises(ParameterError, match=r"force_n is constant \(0\.0 N at all"):
+        fc.fit_bump_model(d, np.zeros_like(f))
+    with pytest.raises(ParameterError, match=r"force_n is constant \(50\.0 N"):
+        fc.fit_bump_model(d, np.full_like(f, 50.0))
+
+
+def test_fit_time_reversed_loop_is_refused_as_anticlockwise():
+    # Before: "k2 = inf N/m is not allowed" from inside the refit, naming no input.
+    d, f = _loop()
+    with pytest.raises(ParameterError, match=r"loop runs anticlockwise: at 100% of \d+ compared"
+                                             r".*time order"):
+        fc.fit_bump_model(d[::-1], f[::-1])
+
+
+def test_fit_of_a_loop_without_hysteresis_is_not_identified():
+    # A purely elastic record, f = 1e6 d.  Before: k2 = 7.8e20 N/m and gamma_mu = 0.042
+    # reported as "identified: all 4 parameters".
+    d, _ = _loop()
+    fit = fc.fit_bump_model(d, 1e6 * d)
+    assert not fit.identified
+    assert set(fit.unidentified) >= {"k1", "k2", "gamma_mu"}
+    assert "no measurable hysteresis" in fit.message and "gamma_mu" in fit.message
+    assert all(np.isinf(fit.stderr[k]) for k in ("k1", "k2", "gamma_mu"))
+    # The one number the data do fix, the spring rate, is still right.
+    assert fit.model.loading_stiffness == pytest.approx(1e6, rel=1e-9)
+
+
+def test_fit_of_the_clockwise_loop_is_unchanged_by_the_new_checks():
+    d, f = _loop()
+    fit = fc.fit_bump_model(d + 3e-6, f)
+    assert fit.identified
+    assert fit.model.k1 == pytest.approx(TRUE.k1, rel=1e-6)
+    assert fit.model.gamma_mu == pytest.approx(TRUE.gamma_mu, rel=1e-6)
