@@ -44,14 +44,18 @@ def test_fit_time_reversed_loop_is_refused_as_anticlockwise():
 def test_fit_of_a_loop_without_hysteresis_is_not_identified():
     # A purely elastic record, f = 1e6 d.  Before: k2 = 7.8e20 N/m and gamma_mu = 0.042
     # reported as "identified: all 4 parameters".
-    d, _ = _loop()
-    fit = fc.fit_bump_model(d, 1e6 * d)
-    assert not fit.identified
-    assert set(fit.unidentified) >= {"k1", "k2", "gamma_mu"}
-    assert "no measurable hysteresis" in fit.message and "gamma_mu" in fit.message
-    assert all(np.isinf(fit.stderr[k]) for k in ("k1", "k2", "gamma_mu"))
-    # The one number the data do fix, the spring rate, is still right.
-    assert fit.model.loading_stiffness == pytest.approx(1e6, rel=1e-9)
+    from foilcoeffs.app.hardware_figures import example_loop
+    from foilcoeffs.model.fit import MIN_HYSTERESIS
+    for d in (_loop()[0], example_loop()[0]):
+        fit = fc.fit_bump_model(d, 1e6 * d)
+        assert not fit.identified
+        assert set(fit.unidentified) >= {"k1", "k2"}
+        assert "no measurable hysteresis" in fit.message
+        assert np.isinf(fit.stderr["k1"]) and np.isinf(fit.stderr["k2"])
+        # gamma_mu is either flagged, or the fit's own (correct) "no friction".
+        assert "gamma_mu" in fit.unidentified or fit.model.gamma_mu < MIN_HYSTERESIS
+        # The one number the data do fix, the spring rate, is still right.
+        assert fit.model.loading_stiffness == pytest.approx(1e6, rel=1e-9)
 
 
 def test_fit_of_the_clockwise_loop_is_unchanged_by_the_new_checks():

@@ -68,6 +68,8 @@ MIN_HYSTERESIS = 1e-6
 #: A loop with more than this fraction of its loading-leg samples below the unloading
 #: leg at the same displacement runs anticlockwise (it would generate energy).
 ANTICLOCKWISE_FRACTION = 0.9
+#: Largest ln(k1), ln(k2) a fit step may reach (k < 1e300 N/m, no overflow in exp).
+_MAX_LOG_K = 690.0
 
 
 # -- input checks and legs -------------------------------------------------------
@@ -376,8 +378,9 @@ def fit_bump_model(displacement_m, force_n, *, offset: bool = True, initial_bran
     cols = slice(None) if offset else slice(0, 3)
 
     def unpack(t):
-        with np.errstate(over="ignore"):          # an overflowing trial step is rejected by BumpModel
-            k1, k2 = np.exp(t[0]), np.exp(t[1])
+        # ln k capped at 690 (k < 1e300): a step towards k2 -> inf (a loop without
+        # hysteresis) ends at a huge but finite k2, which _finish_loop flags.
+        k1, k2 = np.exp(min(t[0], _MAX_LOG_K)), np.exp(min(t[1], _MAX_LOG_K))
         return BumpModel(k1, k2, t[2]), (t[3] * dscale if offset else 0.0)
 
     def resid(t, w):
