@@ -64,3 +64,27 @@ def test_fit_of_the_clockwise_loop_is_unchanged_by_the_new_checks():
     assert fit.identified
     assert fit.model.k1 == pytest.approx(TRUE.k1, rel=1e-6)
     assert fit.model.gamma_mu == pytest.approx(TRUE.gamma_mu, rel=1e-6)
+
+
+# -- lookup ------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def small_table():
+    return fc.build_table(TRUE, frequency_hz=[10.0, 100.0], amplitude_m=[1e-6, 1e-5, 3e-5],
+                          static_load_n=[50.0, 100.0], method="mhb", progress=False)
+
+
+@pytest.mark.parametrize("args, axis", [((10.0, 1e-5, -50.0), "static_load_n"),
+                                        ((10.0, 0.0, 60.0), "amplitude_m"),
+                                        ((-10.0, 1e-5, 60.0), "frequency_hz")])
+def test_clip_refuses_non_physical_points(small_table, args, axis):
+    # Before: a load of -50 N (tension) was clipped to 50 N and got K, C with only a warning.
+    with pytest.raises(ParameterError, match=rf"{axis} = -?0?[.0-9e-]* is not allowed; expected "
+                                             r"values > 0 \(bounds='clip' moves only physical"):
+        small_table.lookup(*args, bounds="clip")
+
+
+def test_clip_still_moves_physical_points_onto_the_edge(small_table):
+    with pytest.warns(fc.ExtrapolationWarning, match="clipped"):
+        got = small_table.lookup(10.0, 1e-5, 20.0, bounds="clip")
+    assert got == small_table.lookup(10.0, 1e-5, 50.0)

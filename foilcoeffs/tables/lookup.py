@@ -302,12 +302,16 @@ class CoefficientInterpolator:
                     f"{ax.name} = {_at(x, out, shape)} is outside the table range "
                     f"[{ax.lo!r}, {ax.hi!r}]{count}; pass bounds='clip' or "
                     f"bounds='extrapolate' to allow it")
-            if bounds == "clip":
-                q[n] = np.clip(x, ax.lo, ax.hi)
-            elif (x <= 0.0).any():
+            if (x <= 0.0).any():
+                # A zero or negative frequency, amplitude or load is not a physical point:
+                # refused by "clip" as by "extrapolate", not moved silently onto the table.
                 raise ParameterError(
                     f"{ax.name} = {_at(x, x <= 0.0, shape)} is not allowed; expected values > 0 "
-                    f"to extrapolate in ln({ax.name})")
+                    + (f"(bounds='clip' moves only physical points onto the table range "
+                       f"[{ax.lo!r}, {ax.hi!r}])" if bounds == "clip" else
+                       f"to extrapolate in ln({ax.name})"))
+            if bounds == "clip":
+                q[n] = np.clip(x, ax.lo, ax.hi)
             notes.append(f"{ax.name}: {int(below.sum())} below {ax.lo!r}, "
                          f"{int(above.sum())} above {ax.hi!r}")
         if notes:
