@@ -88,3 +88,23 @@ def test_clip_still_moves_physical_points_onto_the_edge(small_table):
     with pytest.warns(fc.ExtrapolationWarning, match="clipped"):
         got = small_table.lookup(10.0, 1e-5, 20.0, bounds="clip")
     assert got == small_table.lookup(10.0, 1e-5, 50.0)
+
+
+# -- table files -------------------------------------------------------------------
+
+def test_swapped_column_names_are_named_in_the_error(small_table, tmp_path):
+    # A file whose writer swapped the K and C column names and re-signed it.  Before: the
+    # message printed the expected column line only, not what the file has or what differs.
+    import re
+
+    from foilcoeffs.tables.storage import _sign
+    path = tmp_path / "t.csv"
+    small_table.to_csv(path)
+    lines = path.read_text().split("\n")
+    lines[4] = lines[4].replace("stiffness_n_per_m,damping_ns_per_m", "damping_ns_per_m,stiffness_n_per_m")
+    text = re.sub(r"# sha256 [0-9a-f]{64}", "# sha256 " + "0" * 64, "\n".join(lines))
+    path.write_bytes(_sign(text.encode()))
+    with pytest.raises(fc.TableFormatError, match=r"line 5, the column line, is 'frequency_hz,"
+                       r"amplitude_m,static_load_n,damping_ns_per_m,.*: columns stiffness_n_per_m, "
+                       r"damping_ns_per_m are renamed or swapped"):
+        fc.read_table(path)

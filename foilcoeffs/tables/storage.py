@@ -356,7 +356,14 @@ def _read_csv(raw: bytes, where: str) -> tuple[list, dict]:
     _verify(raw, m.span(5), m.group(5), where)
     shape = tuple(int(g) for g in m.groups()[1:4])
     lines = raw[m.end():].decode("ascii").split("\n")
-    if not lines[0].startswith("# header ") or lines[1] != ",".join(columns) or lines[-1] != "":
+    if len(lines) > 1 and lines[0].startswith("# header ") and lines[1] != ",".join(columns):
+        found = lines[1] if len(lines[1]) <= 300 else lines[1][:297] + "..."
+        moved = [c for c, g in zip(columns, lines[1].split(",")) if c != g]
+        raise TableFormatError(
+            f"{where}: line 5, the column line, is {found!r}; expected exactly "
+            f"{','.join(columns)!r} (schema {version})"
+            + (f": columns {', '.join(moved)} are renamed or swapped" if moved else ""))
+    if not lines[0].startswith("# header ") or lines[1:2] != [",".join(columns)] or lines[-1] != "":
         raise TableFormatError(f"{where}: expected '# header {{...}}', the column line "
                                f"{','.join(columns)!r}, rows, and a final newline")
     head = _json_loads(lines[0][len("# header "):])
