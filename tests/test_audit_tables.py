@@ -108,3 +108,88 @@ def test_swapped_column_names_are_named_in_the_error(small_table, tmp_path):
                        r"amplitude_m,static_load_n,damping_ns_per_m,.*: columns stiffness_n_per_m, "
                        r"damping_ns_per_m are renamed or swapped"):
         fc.read_table(path)
+
+
+# -- command line ------------------------------------------------------------------
+
+from foilcoeffs.app.cli import main  # noqa: E402
+
+GRID = ["--frequency-hz", "10:100:2", "--amplitude-m", "1e-6:1e-5:2", "--static-load-n", "50:100:2"]
+
+
+def _one_line_error(capsys, pattern):
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and err.startswith("error: "), err
+    assert len(err.strip().splitlines()) == 1, err
+    assert __import__("re").search(pattern, err), err
+
+
+def test_build_axis_with_a_huge_n_is_refused_before_allocating(tmp_path, capsys):
+    # Before: 50:100:1000000000 allocated 8 GB for the axis and the process was killed.
+    out = tmp_path / "o"
+    assert main(["build", *GRID[:4], "--static-load-n", "50:100:1000000000", "--out", str(out)]) == 2
+    _one_line_error(capsys, r"axis static_load_n = '50:100:1000000000' \(N = 1000000000\) is not "
+                            r"allowed; expected N <= 100000 values per axis")
+    assert main(["build", "--frequency-hz", "10:100:100000", "--amplitude-m", "1e-6:1e-5:100000",
+                 "--static-load-n", "50:100:2", "--out", str(out)]) == 2
+    _one_line_error(capsys, r"grid = 100000 x 100000 x 2 = 20000000000 cells is not allowed; "
+                            r"expected at most 100000000 cells")
+    assert not out.exists()
+
+
+def test_build_out_that_cannot_be_created_names_out(tmp_path, capsys):
+    # Before: "error: [Errno 20] Not a directory: '...'", naming no option.
+    blocker = tmp_path / "file.csv"
+    blocker.write_text("keep me\n")
+    assert main(["build", *GRID, "--out", str(blocker / "sub")]) == 2
+    _one_line_error(capsys, r"--out = '.*file\.csv/sub' is not allowed; expected a directory that "
+                            r"can be created \(Not a directory\)")
+    assert blocker.read_text() == "keep me\n"
+
+
+def _write_loop(path, d, f, header="displacement_m,force_n"):
+    np.savetxt(path, np.column_stack([d, f]), delimiter=",", header=header, comments="")
+
+
+def test_fit_cli_constant_force_and_reversed_loop_exit_2_without_traceback(tmp_path, capsys):
+    d, f = _loop()
+    _write_loop(tmp_path / "c.csv", d, np.full_like(f, 5.0))
+    assert main(["fit", str(tmp_path / "c.csv")]) == 2
+    _one_line_error(capsys, r"force_n is constant \(5\.0 N")
+    _write_loop(tmp_path / "r.csv", d[::-1], f[::-1])
+    assert main(["fit", str(tmp_path / "r.csv")]) == 2
+    _one_line_error(capsys, r"loop runs anticlockwise")
+
+
+def test_fit_cli_elastic_loop_exits_3(tmp_path, capsys):
+    d, _ = _loop()
+    _write_loop(tmp_path / "e.csv", d, 1e6 * d)
+    assert main(["fit", str(tmp_path / "e.csv")]) == 3
+    assert "NOT IDENTIFIED: " in capsys.readouterr().out
+
+
+def test_fit_cli_binary_file_and_duplicate_columns(tmp_path, capsys):
+    # Before: UnicodeDecodeError traceback; a second displacement column silently won.
+    (tmp_path / "b.csv").write_bytes(b"\xff\xfe\x00garbage\n1,2\n")
+    assert main(["fit", str(tmp_path / "b.csv")]) == 2
+    _one_line_error(capsys, r"b\.csv: not a text CSV file \(byte 0 is not UTF-8 text\)")
+    d, f = _loop()
+    np.savetxt(tmp_path / "d.csv", np.column_stack([d, d * 1e3, f]), delimiter=",",
+               header="displacement_m,displacement_mm,force_n", comments="")
+    assert main(["fit", str(tmp_path / "d.csv")]) == 2
+    _one_line_error(capsys, r"two columns give the displacement \('displacement_m' and "
+                            r"'displacement_mm'\)")
+
+
+def test_fit_cli_figure_path_is_checked_before_the_fit(tmp_path, capsys):
+    # Before: --figure DATA.csv ran the fit, then matplotlib's ValueError traceback; a missing
+    # folder failed after the fit with a bare "[Errno 2]".
+    d, f = _loop()
+    data = tmp_path / "loop.csv"
+    _write_loop(data, d, f)
+    before = data.read_bytes()
+    assert main(["fit", str(data), "--figure", str(data)]) == 2
+    _one_line_error(capsys, r"--figure = '.*loop\.csv' is not allowed; expected a file name ending in \.png")
+    assert main(["fit", str(data), "--figure", str(tmp_path / "no" / "f.png")]) == 2
+    _one_line_error(capsys, r"--figure = .* expected a path in an existing directory")
+    assert data.read_bytes() == before

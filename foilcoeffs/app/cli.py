@@ -43,13 +43,14 @@ def _add_model_args(p):
 
 def cmd_build(args) -> int:
     from ..tables.build import build_table, cross_check
-    from ..tables.grid import TableGrid, parse_axis
+    from ..tables.grid import TableGrid, check_grid_size, parse_axis
 
     model = _model(args)
     g = TableGrid.default()
     f = parse_axis("frequency_hz", args.frequency_hz) if args.frequency_hz else g.frequency_hz
     a = parse_axis("amplitude_m", args.amplitude_m) if args.amplitude_m else g.amplitude_m
     s = parse_axis("static_load_n", args.static_load_n) if args.static_load_n else g.static_load_n
+    check_grid_size(f, a, s)
     formats = [f.strip() for f in args.formats.split(",") if f.strip()]
     bad = [f for f in formats if f not in ("csv", "json")]
     if bad or not formats:
@@ -138,7 +139,12 @@ def _out_dir(path):
     if os.path.exists(path) and not os.path.isdir(path):
         _v.fail("--out", repr(path), "a directory (or a path that does not exist yet); that "
                 "path is an existing file")
-    os.makedirs(path, exist_ok=True)
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as exc:              # a file on the way, a read-only or missing mount, ...
+        _v.fail("--out", repr(path), f"a directory that can be created ({exc.strerror or exc})")
+    if not os.access(path, os.W_OK | os.X_OK):
+        _v.fail("--out", repr(path), "a directory you can write to (this one is not writable)")
 
 
 def _remove_tree(path):

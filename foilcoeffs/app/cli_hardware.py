@@ -43,12 +43,19 @@ def read_columns(path) -> dict:
         A non-numeric cell (names the row and column), a column with an
         unknown unit suffix, or a row of the wrong length.
     """
-    with open(path, newline="") as fh:
-        rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
+    try:
+        with open(path, newline="") as fh:
+            rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
+    except UnicodeDecodeError as exc:
+        raise ParameterError(f"{path}: not a text CSV file (byte {exc.start} is not UTF-8 text); "
+                             "expected a header row such as displacement_m,force_n and rows of "
+                             "numbers") from None
+    except csv.Error as exc:
+        raise ParameterError(f"{path}: not a readable CSV file ({exc})") from None
     if len(rows) < 2:
         raise ParameterError(f"{path}: needs a header row and data rows")
     header = [h.strip().lower() for h in rows[0]]
-    out = {}
+    out, seen = {}, {}
     for j, name in enumerate(header):
         for q, units in _QUANTITIES.items():
             for u in units:
@@ -61,6 +68,11 @@ def read_columns(path) -> dict:
                             col.append(float(r[j]))
                         except ValueError:
                             raise ParameterError(f"{path}: line {i}, column {name!r}: {r[j]!r} is not a number") from None
+                    if q in out:
+                        raise ParameterError(
+                            f"{path}: two columns give the {q} ({seen[q]!r} and {name!r}); "
+                            "expected one column per quantity")
+                    seen[q] = name
                     out[q] = np.array(col) * _UNITS[u]
     if not out:
         raise ParameterError(f"{path}: no recognised column in {header}; name columns with their units, "
@@ -71,6 +83,8 @@ def read_columns(path) -> dict:
 def cmd_fit(args) -> int:
     from ..model.fit import fit_bump_model
     from ..model.fit_dynamic import fit_bump_dynamic
+    if args.figure:
+        _check_figure(args.figure, args.csv)
     cols = read_columns(args.csv)
     if "displacement" in cols and "force" in cols:
         fit = fit_bump_model(cols["displacement"], cols["force"], offset=not args.no_offset)
@@ -94,6 +108,23 @@ def cmd_fit(args) -> int:
             from .hardware_figures import plot_fit
             print(f"figure: {plot_fit(args.figure, cols['displacement'], cols['force'], fit)}")
     return 0 if fit.identified else 3
+
+
+def _check_figure(figure, data):
+    """Refuse a --figure path before the fit: wrong suffix, the input file, a missing folder."""
+    import os
+
+    from .. import _validate as _v
+    fig = _v.path("--figure", figure, what="a PNG file path (not empty)")
+    if not fig.lower().endswith(".png"):
+        _v.fail("--figure", repr(fig), "a file name ending in .png")
+    if os.path.exists(fig) and os.path.exists(data) and os.path.samefile(fig, data):
+        _v.fail("--figure", repr(fig), "a file other than the data file it would overwrite")
+    folder = os.path.dirname(os.path.abspath(fig))
+    if not os.path.isdir(folder):
+        _v.fail("--figure", repr(fig), f"a path in an existing directory ({folder} does not exist)")
+    if os.path.isdir(fig):
+        _v.fail("--figure", repr(fig), "a file path (this is a directory)")
 
 
 def _pair(name, text):

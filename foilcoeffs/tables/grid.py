@@ -26,10 +26,18 @@ import numpy as np
 from .. import _validate as _v
 from ..errors import ParameterError
 
-__all__ = ["TableGrid", "parse_axis", "AXES"]
+__all__ = ["TableGrid", "parse_axis", "check_grid_size", "AXES"]
 
 #: Axis names, in the order of the table's array dimensions.
 AXES = ("frequency_hz", "amplitude_m", "static_load_n")
+
+
+#: Most values ``parse_axis`` makes from ``START:STOP:N`` (the default grid has 40 at most);
+#: a larger N is a typo, and 1e9 values would exhaust the memory before any check ran.
+MAX_AXIS_POINTS = 100_000
+#: Most cells of a grid given on the command line (the default has 18,000): 1e8 cells hold
+#: about 9 GB of results and take days to build by MHB.
+MAX_GRID_CELLS = 100_000_000
 
 
 #: Unit of each axis (Hz, m, N).
@@ -129,6 +137,8 @@ def parse_axis(name: str, text: str) -> np.ndarray:
         raise ParameterError(usage) from None
     if n < 1:
         _v.fail(f"axis {name}", f"{text!r} (N = {n})", "N >= 1 values")
+    if n > MAX_AXIS_POINTS:
+        _v.fail(f"axis {name}", f"{text!r} (N = {n})", f"N <= {MAX_AXIS_POINTS} values per axis")
     if not (np.isfinite(start) and np.isfinite(stop)):
         _v.fail(f"axis {name}", f"{text!r} (a non-finite end)", "finite START and STOP")
     if n == 1 and start != stop:
@@ -141,3 +151,14 @@ def parse_axis(name: str, text: str) -> np.ndarray:
                 "START > 0 for a geometric axis (or lin:START:STOP:N)")
     values = np.linspace(start, stop, n) if linear else np.geomspace(start, stop, n)
     return check_axis(name, values)
+
+
+def check_grid_size(*axes) -> int:
+    """Number of cells of a command-line grid; refuses more than :data:`MAX_GRID_CELLS`."""
+    sizes = [int(np.size(a)) for a in axes]
+    cells = int(np.prod(sizes, dtype=object))
+    if cells > MAX_GRID_CELLS:
+        raise ParameterError(
+            f"grid = {' x '.join(map(str, sizes))} = {cells} cells is not allowed; expected at "
+            f"most {MAX_GRID_CELLS} cells (build a large grid in parts)")
+    return cells
