@@ -193,3 +193,36 @@ def test_fit_cli_figure_path_is_checked_before_the_fit(tmp_path, capsys):
     assert main(["fit", str(data), "--figure", str(tmp_path / "no" / "f.png")]) == 2
     _one_line_error(capsys, r"--figure = .* expected a path in an existing directory")
     assert data.read_bytes() == before
+
+
+# -- bearing structure -------------------------------------------------------------
+
+def test_structure_with_no_loaded_bump_raises_instead_of_zero_matrices():
+    # Before: K = C = [[0, 0], [0, 0]] with nothing flagged (a rotor code gets no support).
+    from foilcoeffs.tables.structure import BearingStructure, solve_static
+    from foilcoeffs.tables.structure_dynamic import structure_coefficients
+    s = BearingStructure.ring(12, TRUE, radius_m=0.025, axial_length_m=0.04, clearance_m=1e-5)
+    st = solve_static(s, [0.0, 0.0])
+    assert not st.in_contact.any()
+    with pytest.raises(fc.LiftOffError, match=r"no bump carries static load \(all 12 bumps are "
+                                              r"out of contact or at 0 N, largest load 0\.0 N\)"):
+        structure_coefficients(s, st, 1e-6, 100.0)
+
+
+def test_drop_that_would_drop_every_bump_raises():
+    from foilcoeffs.tables.structure import BearingStructure, solve_static
+    from foilcoeffs.tables.structure_dynamic import structure_coefficients
+    s = BearingStructure.ring(12, TRUE, radius_m=0.025, axial_length_m=0.04)
+    st = solve_static(s, [0.0, -200.0])
+    with pytest.raises(fc.LiftOffError, match=r"every loaded bump \(\d+ of 12\) lifts off .* "
+                                              r"amplitude_m 0\.001 m"):
+        structure_coefficients(s, st, 1e-3, 100.0, on_lift_off="drop")
+    # Dropping some bumps (not all) still works and flags them.
+    amp = np.where(st.bump_load_n == st.bump_load_n.max(), 1e-7, 1e-3)
+    sc = structure_coefficients(s, st, amp, 100.0, on_lift_off="drop")
+    assert sc.dropped.any() and sc.stiffness[0].trace() > 0
+
+
+def test_bearing_cli_with_every_bump_unloaded_exits_2(capsys):
+    assert main(["bearing", "--load-n", "0,0", "--clearance-m", "1e-5"]) == 2
+    _one_line_error(capsys, r"no bump carries static load")

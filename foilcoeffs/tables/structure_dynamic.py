@@ -93,7 +93,8 @@ def structure_coefficients(structure: BearingStructure, static: StaticState, amp
     Raises
     ------
     LiftOffError
-        If a bump in contact would lift off at its amplitude (message names the bump).
+        If a bump in contact would lift off at its amplitude (message names the bump), if
+        no bump carries static load, or if ``on_lift_off="drop"`` would drop every loaded bump.
     """
     if static.bump_load_n.shape != (structure.n_bumps,):
         raise ParameterError(f"static has {static.bump_load_n.size} bumps but the structure has "
@@ -113,6 +114,12 @@ def structure_coefficients(structure: BearingStructure, static: StaticState, amp
     if on_lift_off not in ("raise", "drop"):
         raise ParameterError(f"on_lift_off must be 'raise' or 'drop', got {on_lift_off!r}")
     dropped = np.zeros(nb, bool)
+    if idx.size == 0:
+        raise LiftOffError(
+            f"no bump carries static load (all {nb} bumps are out of contact or at 0 N, largest "
+            f"load {float(np.max(static.bump_load_n, initial=0.0))!r} N): the structure has no "
+            "stiffness or damping about this state; expected a static state with at least one "
+            "loaded bump (more journal load, or a preload)")
     if table is not None and idx.size:
         k, c = table.lookup(f[:, None], amp[None, idx], static.bump_load_n[None, idx], **lookup_kwargs)
         kb[:, idx], cb[:, idx] = k, c
@@ -129,6 +136,11 @@ def structure_coefficients(structure: BearingStructure, static: StaticState, amp
                     f"amplitude_m[{i}] = {float(amp[i])!r} m lifts it off (limit F0 / k_L = "
                     f"{f0 / m.loading_stiffness!r} m); lower the amplitude or pass on_lift_off='drop'")
             kb[:, i], cb[:, i] = k, c
+    if dropped[idx].all():
+        raise LiftOffError(
+            f"every loaded bump ({idx.size} of {nb}) lifts off at its amplitude (largest "
+            f"amplitude_m {float(amp[idx].max())!r} m), so on_lift_off='drop' would leave no "
+            "support: K = C = 0; expected an amplitude below some bump's lift-off amplitude F0 / k_L")
     n = structure.normals
     proj = n[:, :, None] * n[:, None, :]
     K = np.einsum("fi,iab->fab", kb, proj)
