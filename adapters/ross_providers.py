@@ -189,5 +189,32 @@ def table_route_provider(table, static_load_n, amplitude_m, angle_rad=None, look
         ``method``, ``bounds``, ``invalid`` for ``table.lookup``, on either route.
     """
     if angle_rad is None:
-        return isotropic_table_provider(table, static_load_n, amplitude_m, **(lookup_kwargs or {}))
-    return table_provider(table, angle_rad, static_load_n, amplitude_m, **(lookup_kwargs or {}))
+        inner = isotropic_table_provider(table, static_load_n, amplitude_m, **(lookup_kwargs or {}))
+    else:
+        inner = table_provider(table, angle_rad, static_load_n, amplitude_m, **(lookup_kwargs or {}))
+    return _at_table_edges(table, inner)
+
+
+#: ROSS asks at a speed, the table is in Hz: a table edge ``f`` comes back as
+#: ``(2 pi f) / (2 pi)``, which differs from ``f`` by an ulp for about one node in six.
+#: A frequency this close (relative) outside an edge is that edge, not "out of range".
+EDGE_RTOL = 8 * np.finfo(float).eps
+
+
+def _at_table_edges(table, provider):
+    """``provider`` with frequencies within :data:`EDGE_RTOL` outside the table's edges moved onto them."""
+    axis = getattr(table, "frequency_hz", None)
+    if axis is None or np.size(axis) == 0:
+        return provider
+    lo, hi = float(np.min(axis)), float(np.max(axis))
+
+    def snapped(frequency_hz):
+        f = frequency_hz
+        if isinstance(f, (float, np.floating)):
+            if hi < f <= hi * (1.0 + EDGE_RTOL):
+                f = hi
+            elif lo * (1.0 - EDGE_RTOL) <= f < lo:
+                f = lo
+        return provider(f)
+
+    return snapped

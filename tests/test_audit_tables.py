@@ -226,3 +226,23 @@ def test_drop_that_would_drop_every_bump_raises():
 def test_bearing_cli_with_every_bump_unloaded_exits_2(capsys):
     assert main(["bearing", "--load-n", "0,0", "--clearance-m", "1e-5"]) == 2
     _one_line_error(capsys, r"no bump carries static load")
+
+
+# -- ROSS adapters -----------------------------------------------------------------
+
+def test_ross_table_bearing_at_a_top_edge_that_does_not_round_trip_through_2pi():
+    # (2 pi f) / (2 pi) != f for f = 107.98408271867909 Hz.  Before: a valid table with that
+    # top frequency could not become a ROSS bearing at all (OutOfRangeError at its own edge).
+    pytest.importorskip("ross")
+    from foilcoeffs.adapters.ross_bearing import bearing_from_table
+    from foilcoeffs.adapters.ross_table import table_bearing
+    fmax = 107.98408271867909
+    assert (2 * np.pi * fmax) / (2 * np.pi) != fmax
+    t = fc.build_table(TRUE, frequency_hz=[5.830281060297256, fmax], amplitude_m=[1e-5, 3e-5],
+                       static_load_n=[50.0, 100.0], method="mhb", progress=False)
+    for make in (table_bearing, bearing_from_table):
+        elem = make(0, t, 80.0, 2e-5)
+        assert elem.kxx_interpolated(2 * np.pi * fmax) == t.lookup(fmax, 2e-5, 80.0)[0]
+    # A real step outside is still refused by the table-evaluating element.
+    with pytest.raises(fc.OutOfRangeError, match=r"outside the table's range"):
+        table_bearing(0, t, 80.0, 2e-5).kxx_interpolated(2 * np.pi * fmax * (1 + 1e-9))
