@@ -246,3 +246,11 @@ def test_ross_table_bearing_at_a_top_edge_that_does_not_round_trip_through_2pi()
     # A real step outside is still refused by the table-evaluating element.
     with pytest.raises(fc.OutOfRangeError, match=r"outside the table's range"):
         table_bearing(0, t, 80.0, 2e-5).kxx_interpolated(2 * np.pi * fmax * (1 + 1e-9))
+
+
+def test_point_with_a_negative_mass_prints_nothing_before_the_error(capsys):
+    # Before: the Eq. 10 line was printed, then "error: mass = -1.0 kg ...".
+    assert main(["point", "--frequency-hz", "50", "--amplitude-m", "2e-5", "--static-load-n", "100",
+                 "--mass", "-1"]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.startswith("error: --mass = -1.0 kg is not allowed")

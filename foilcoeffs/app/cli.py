@@ -204,6 +204,7 @@ def cmd_point(args) -> int:
     f = _v.scalar("--frequency-hz", args.frequency_hz, low=0.0, low_open=True, unit="Hz")
     a = _v.scalar("--amplitude-m", args.amplitude_m, low=0.0, low_open=True, unit="m")
     f0 = _v.scalar("--static-load-n", args.static_load_n, low=0.0, low_open=True, unit="N")
+    _v.scalar("--mass", args.mass, low=0.0, unit="kg")   # before any output, not after the Eq. 10 line
     w = 2 * np.pi * f
     try:
         k, c = energy_coefficients(model, f0, a, w)
