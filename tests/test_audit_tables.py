@@ -254,3 +254,12 @@ def test_point_with_a_negative_mass_prints_nothing_before_the_error(capsys):
                  "--mass", "-1"]) == 2
     out, err = capsys.readouterr()
     assert out == "" and err.startswith("error: --mass = -1.0 kg is not allowed")
+
+
+def test_fit_warns_when_the_displacement_looks_like_mm():
+    # Before: mm passed as m gave k1 = 6e3 N/m and an offset of 8 mm without a word.
+    d, f = _loop()
+    with pytest.warns(UserWarning, match=r"displacement_m spans 0\.09\d* m, more than a bump foil "
+                                         r"deflects \(< 0\.01 m\); if it is in mm"):
+        fit = fc.fit_bump_model(d * 1e3, f)
+    assert fit.model.k1 == pytest.approx(TRUE.k1 * 1e-3, rel=1e-6)   # numbers themselves unchanged

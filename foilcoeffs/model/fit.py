@@ -40,6 +40,7 @@ why.  Its standard error is reported as ``inf``.
 
 from __future__ import annotations
 
+import warnings
 from types import MappingProxyType
 
 import numpy as np
@@ -68,6 +69,9 @@ MIN_HYSTERESIS = 1e-6
 #: A loop with more than this fraction of its loading-leg samples below the unloading
 #: leg at the same displacement runs anticlockwise (it would generate energy).
 ANTICLOCKWISE_FRACTION = 0.9
+#: A bump foil deflects well under this (bump heights are below about 1 mm); a loop whose
+#: displacement spans more is most likely in mm or um, not m, and is warned about.
+MAX_PLAUSIBLE_TRAVEL_M = 1e-2
 #: Largest ln(k1), ln(k2) a fit step may reach (k < 1e300 N/m, no overflow in exp).
 _MAX_LOG_K = 690.0
 
@@ -351,6 +355,11 @@ def fit_bump_model(displacement_m, force_n, *, offset: bool = True, initial_bran
         raise ParameterError(
             f"force_n is mostly negative (median {float(np.median(fm))!r} N): the bump force is "
             "compressive positive; pass -force_n (and -displacement_m if it is signed the same way)")
+    if np.ptp(d) > MAX_PLAUSIBLE_TRAVEL_M:
+        warnings.warn(
+            f"displacement_m spans {float(np.ptp(d))!r} m, more than a bump foil deflects "
+            f"(< {MAX_PLAUSIBLE_TRAVEL_M:g} m); if it is in mm or um, convert it to m, or the "
+            "fitted stiffnesses are off by the same factor", UserWarning, stacklevel=2)
     legs = monotone_legs(d)
     dirs = {s for _, _, s in legs}
     if dirs != {1, -1}:
