@@ -263,3 +263,32 @@ def test_fit_warns_when_the_displacement_looks_like_mm():
                                          r"deflects \(< 0\.01 m\); if it is in mm"):
         fit = fc.fit_bump_model(d * 1e3, f)
     assert fit.model.k1 == pytest.approx(TRUE.k1 * 1e-3, rel=1e-6)   # numbers themselves unchanged
+
+
+# -- build checkpoints -------------------------------------------------------------
+
+def _ck_build(ck):
+    return fc.build_table(TRUE, frequency_hz=[10.0, 100.0], amplitude_m=[1e-6, 1e-5],
+                          static_load_n=[50.0, 70.0, 100.0], method="eq10", progress=False,
+                          checkpoint=ck, chunk_loads=1)
+
+
+def test_damaged_checkpoint_chunk_is_recomputed(tmp_path):
+    # Before: zipfile.BadZipFile traceback on the resumed build.
+    ck = tmp_path / "ck"
+    ref = _ck_build(ck)
+    chunk = sorted(ck.glob("chunk_*.npz"))[1]
+    chunk.write_bytes(chunk.read_bytes()[:100])
+    with pytest.warns(UserWarning, match=r"chunk_00001\.npz is damaged \(BadZipFile"):
+        again = _ck_build(ck)
+    assert again == ref
+
+
+def test_damaged_checkpoint_manifest_is_a_clear_error(tmp_path):
+    # Before: json.JSONDecodeError traceback.
+    ck = tmp_path / "ck"
+    _ck_build(ck)
+    (ck / "manifest.json").write_text('{"build_key": ')
+    with pytest.raises(ParameterError, match=r"checkpoint = '.*ck' is not allowed; expected a "
+                                             r"checkpoint directory with a readable manifest\.json"):
+        _ck_build(ck)

@@ -37,6 +37,7 @@ import os
 import sys
 import time
 import warnings
+import zipfile
 from concurrent.futures import ProcessPoolExecutor
 from datetime import datetime, timezone
 
@@ -317,8 +318,15 @@ class _Checkpoint:
         os.makedirs(self.path, exist_ok=True)
         manifest = os.path.join(self.path, "manifest.json")
         if os.path.exists(manifest):
-            with open(manifest) as fh:
-                info = json.load(fh)
+            try:
+                with open(manifest) as fh:
+                    info = json.load(fh)
+                if not isinstance(info, dict) or "created_utc" not in info:
+                    raise ValueError("no created_utc member")
+            except (ValueError, UnicodeDecodeError) as exc:
+                _v.fail("checkpoint", repr(self.path),
+                        f"a checkpoint directory with a readable manifest.json; its manifest is "
+                        f"damaged ({exc}): delete the directory or pass --no-checkpoint")
             if info.get("build_key") != key:
                 _v.fail("checkpoint", repr(self.path),
                         f"a directory of this build (key {key[:12]}...); that directory belongs "
@@ -337,8 +345,14 @@ class _Checkpoint:
         f = self._file(i)
         if not os.path.exists(f):
             return None
-        with np.load(f) as z:
-            return {k: z[k] for k in _FIELDS}
+        try:
+            with np.load(f) as z:
+                return {k: z[k] for k in _FIELDS}
+        except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
+            # A chunk is a cache of work done: a damaged one is computed again, not trusted.
+            warnings.warn(f"checkpoint chunk {f} is damaged ({type(exc).__name__}: {exc}); "
+                          "computing that chunk again", UserWarning, stacklevel=2)
+            return None
 
     def save(self, i, res):
         import io
