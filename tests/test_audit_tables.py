@@ -292,3 +292,20 @@ def test_damaged_checkpoint_manifest_is_a_clear_error(tmp_path):
     with pytest.raises(ParameterError, match=r"checkpoint = '.*ck' is not allowed; expected a "
                                              r"checkpoint directory with a readable manifest\.json"):
         _ck_build(ck)
+
+
+def test_fit_cli_options_of_the_other_data_kind_are_refused_not_ignored(tmp_path, capsys):
+    # Before: --static-load-n with a loop was ignored (exit 0); --figure with K/C data printed a
+    # note and exited 0 without writing the figure.
+    d, f = _loop()
+    _write_loop(tmp_path / "loop.csv", d, f)
+    assert main(["fit", str(tmp_path / "loop.csv"), "--static-load-n", "100"]) == 2
+    _one_line_error(capsys, r"--static-load-n = 100\.0 N is not allowed with a loop")
+    a = np.array([1e-6, 2.5e-6, 5e-6, 1e-5, 2e-5])
+    K, C = fc.energy_coefficients(TRUE, 100.0, a, 2 * np.pi)
+    np.savetxt(tmp_path / "dyn.csv", np.column_stack([a, K, C]), delimiter=",",
+               header="amplitude_m,stiffness_n_per_m,damping_n_s_per_m", comments="")
+    args = ["fit", str(tmp_path / "dyn.csv"), "--static-load-n", "100", "--frequency-hz", "1"]
+    assert main(args + ["--figure", str(tmp_path / "f.png")]) == 2
+    _one_line_error(capsys, r"--figure is not allowed with dynamic K/C data")
+    assert main(args) == 0

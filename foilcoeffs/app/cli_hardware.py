@@ -87,9 +87,20 @@ def cmd_fit(args) -> int:
         _check_figure(args.figure, args.csv)
     cols = read_columns(args.csv)
     if "displacement" in cols and "force" in cols:
+        given = [f"{o} = {v!r} {u}" for o, v, u in (("--static-load-n", args.static_load_n, "N"),
+                                                    ("--frequency-hz", args.frequency_hz, "Hz"))
+                 if v is not None]
+        if given:       # refused rather than ignored, like --mass with --method eq10
+            raise ParameterError(f"{' and '.join(given)} is not allowed with a loop ({args.csv} has "
+                                 "displacement and force columns); expected --static-load-n and "
+                                 "--frequency-hz only with dynamic K/C data")
         fit = fit_bump_model(cols["displacement"], cols["force"], offset=not args.no_offset)
         print(f"loop fit of {args.csv}: {cols['force'].size} samples")
     elif {"amplitude", "stiffness"} <= set(cols):
+        if args.figure or args.no_offset:
+            raise ParameterError(f"{'--figure' if args.figure else '--no-offset'} is not allowed "
+                                 f"with dynamic K/C data ({args.csv}); expected it only with a loop "
+                                 "(displacement and force columns)")
         if args.static_load_n is None or args.frequency_hz is None:
             raise ParameterError("dynamic data need --static-load-n (N) and --frequency-hz (Hz)")
         fit = fit_bump_dynamic(cols["amplitude"], cols["stiffness"], cols.get("damping"),
