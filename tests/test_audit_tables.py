@@ -309,3 +309,17 @@ def test_fit_cli_options_of_the_other_data_kind_are_refused_not_ignored(tmp_path
     assert main(args + ["--figure", str(tmp_path / "f.png")]) == 2
     _one_line_error(capsys, r"--figure is not allowed with dynamic K/C data")
     assert main(args) == 0
+
+
+def test_table_writers_name_the_path_asked_for(small_table, tmp_path):
+    # Before: to_csv('') -> FileNotFoundError about '/cwd/..<pid>.<random>.tmp' -> ''; a
+    # directory or a missing folder was reported through the temporary file's name.
+    with pytest.raises(ParameterError, match=r"path = '' \(an empty path\) is not allowed"):
+        small_table.to_csv("")
+    with pytest.raises(ParameterError, match=r"that path is an existing directory"):
+        small_table.to_json(tmp_path)
+    target = tmp_path / "missing" / "t.csv"
+    with pytest.raises(FileNotFoundError, match=rf"cannot write '{target}' \(No such file or "
+                                                r"directory; folder"):
+        small_table.to_csv(target)
+    assert not list(tmp_path.rglob("*.tmp"))

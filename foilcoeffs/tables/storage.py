@@ -15,6 +15,7 @@ import tempfile
 import time
 import numpy as np
 
+from .. import _validate as _v
 from .._version import __version__
 from ..errors import ParameterError, TableFormatError
 from ..model.forcelaw import BumpModel
@@ -169,15 +170,23 @@ def atomic_write(path, data: bytes) -> str:
     str
         The path written.
     """
-    path = os.fspath(path)
+    path = _v.path("path", path, what="a file path (str or os.PathLike, not empty)")
+    if os.path.isdir(path):
+        _v.fail("path", repr(path), "a file path; that path is an existing directory")
     folder = os.path.dirname(os.path.abspath(path))
     try:
         mode = os.stat(path).st_mode & 0o7777
     except FileNotFoundError:
         mode = 0o644
+    except OSError as exc:               # e.g. a file where a folder of the path should be
+        raise type(exc)(exc.errno, f"cannot write {path!r} ({exc.strerror})") from None
     prefix = "." + os.path.basename(path) + "."
-    _remove_stale_temps(folder, prefix)
-    fd, tmp = tempfile.mkstemp(prefix=f"{prefix}{os.getpid()}.", suffix=".tmp", dir=folder)
+    try:
+        _remove_stale_temps(folder, prefix)
+        fd, tmp = tempfile.mkstemp(prefix=f"{prefix}{os.getpid()}.", suffix=".tmp", dir=folder)
+    except OSError as exc:               # name the file asked for, not the temporary one
+        raise type(exc)(exc.errno, f"cannot write {path!r} ({exc.strerror}; folder "
+                                   f"{folder!r})") from None
     try:
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
