@@ -323,3 +323,24 @@ def test_table_writers_name_the_path_asked_for(small_table, tmp_path):
                                                 r"directory; folder"):
         small_table.to_csv(target)
     assert not list(tmp_path.rglob("*.tmp"))
+
+
+def test_bench_json_is_checked_first_and_an_existing_file_survives_a_failed_run(tmp_path, capsys,
+                                                                               monkeypatch):
+    # Before: --json DIR said "[Errno 21] Is a directory" (no option named), and an existing
+    # --json file was truncated to 0 bytes before the benchmark ran, so an interrupted run lost it.
+    import foilcoeffs.app.bench as bench
+
+    def interrupted(quick=False):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(bench, "run_bench", interrupted)
+    assert main(["bench", "--json", str(tmp_path)]) == 2
+    _one_line_error(capsys, r"--json = '.*' is not allowed; expected a file path; that path is an "
+                            r"existing directory")
+    assert main(["bench", "--json", str(tmp_path / "no" / "b.json")]) == 2
+    _one_line_error(capsys, r"--json = .* expected a path in an existing directory")
+    old = tmp_path / "old.json"
+    old.write_text('{"kept": true}\n')
+    assert main(["bench", "--json", str(old)]) == 130
+    assert old.read_text() == '{"kept": true}\n'

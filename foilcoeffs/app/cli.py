@@ -183,15 +183,23 @@ def cmd_plot(args) -> int:
 def cmd_bench(args) -> int:
     from .bench import format_rows, run_bench
     if args.json is not None:
+        # Fail now, not after the benchmark, if the file cannot be written; but do not
+        # truncate an existing file before there is something to replace it with.
         from .. import _validate as _v
         _v.path("--json", args.json, what="a file path (not empty)")
-        with open(args.json, "w"):       # fail now, not after the benchmark, if not writable
-            pass
+        folder = os.path.dirname(os.path.abspath(args.json))
+        if os.path.isdir(args.json):
+            _v.fail("--json", repr(args.json), "a file path; that path is an existing directory")
+        if not os.path.isdir(folder):
+            _v.fail("--json", repr(args.json), f"a path in an existing directory ({folder} is not one)")
+        target = args.json if os.path.exists(args.json) else folder
+        if not os.access(target, os.W_OK):
+            _v.fail("--json", repr(args.json), f"a file you can write ({target} is not writable)")
     rows = run_bench(quick=args.quick)
     print(format_rows(rows))
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(rows, fh, indent=1, default=float)
+        from ..tables.storage import atomic_write
+        atomic_write(args.json, json.dumps(rows, indent=1, default=float).encode())
     return 0
 
 
