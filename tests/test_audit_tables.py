@@ -344,3 +344,21 @@ def test_bench_json_is_checked_first_and_an_existing_file_survives_a_failed_run(
     old.write_text('{"kept": true}\n')
     assert main(["bench", "--json", str(old)]) == 130
     assert old.read_text() == '{"kept": true}\n'
+
+
+def test_structure_with_a_table_of_another_model_is_refused(small_table):
+    # Before: `foilcoeffs bearing --k1 3e6 --table nominal.csv` solved the static loads with
+    # k1 = 3e6 and took K from the 6e6 table: bump K = 5.0e6 N/m > k1 = 3e6, unflagged.
+    from foilcoeffs.tables.structure import BearingStructure, solve_static
+    from foilcoeffs.tables.structure_dynamic import structure_coefficients
+    soft = fc.BumpModel(3e6, 1e6, 0.1)
+    s = BearingStructure.ring(12, soft, radius_m=0.025, axial_length_m=0.04)
+    st = solve_static(s, [0.0, -300.0])
+    with pytest.raises(ParameterError, match=r"table\.model = BumpModel\(k1=6000000\.0.* is not "
+                                             r"allowed with bump \d+'s model BumpModel\(k1=3000000\.0"):
+        structure_coefficients(s, st, 2e-6, 50.0, table=small_table, bounds="clip")
+    same = BearingStructure.ring(12, TRUE, radius_m=0.025, axial_length_m=0.04)
+    st = solve_static(same, [0.0, -300.0])
+    with pytest.warns(fc.ExtrapolationWarning):
+        sc = structure_coefficients(same, st, 2e-6, 50.0, table=small_table, bounds="clip")
+    assert np.all(sc.bump_stiffness <= TRUE.k1)

@@ -120,6 +120,16 @@ def structure_coefficients(structure: BearingStructure, static: StaticState, amp
             f"load {float(np.max(static.bump_load_n, initial=0.0))!r} N): the structure has no "
             "stiffness or damping about this state; expected a static state with at least one "
             "loaded bump (more journal load, or a preload)")
+    if table is not None:
+        tm = getattr(table, "model", None)
+        other = [i for i in idx if tm is not None and structure.models[i] != tm]
+        if other:
+            i = other[0]
+            raise ParameterError(
+                f"table.model = {tm!r} is not allowed with bump {i}'s model "
+                f"{structure.models[i]!r} ({len(other)} of {idx.size} loaded bumps differ): the "
+                "static loads come from the bumps' own models, so K and C must too; expected a "
+                "table built for the same BumpModel")
     if table is not None and idx.size:
         k, c = table.lookup(f[:, None], amp[None, idx], static.bump_load_n[None, idx], **lookup_kwargs)
         kb[:, idx], cb[:, idx] = k, c
