@@ -362,3 +362,21 @@ def test_structure_with_a_table_of_another_model_is_refused(small_table):
     with pytest.warns(fc.ExtrapolationWarning):
         sc = structure_coefficients(same, st, 2e-6, 50.0, table=small_table, bounds="clip")
     assert np.all(sc.bump_stiffness <= TRUE.k1)
+
+
+def test_symmetric_ring_gives_symmetric_k_whatever_the_rounding():
+    # 12 bumps from 0 deg, a vertical load: the bumps at 0 and 180 deg sit at zero deflection.
+    # The equilibrium's x = 1.2e-20 m gave the 0-deg bump 8.8e-15 N (in contact) and the
+    # 180-deg bump none.  Before: at zero amplitude K_xx = 3 k1 (one side bump counted as
+    # stuck); at 2 um a LiftOffError about the 8.8e-15 N bump.  Independent reference: the
+    # loaded bumps at 210..330 deg, stuck, K_xx = k1 * sum(cos^2), K_yy = k1 * sum(sin^2).
+    from foilcoeffs.tables.structure import BearingStructure, solve_static
+    from foilcoeffs.tables.structure_dynamic import structure_coefficients
+    s = BearingStructure.ring(12, TRUE, radius_m=0.025, axial_length_m=0.04)
+    st = solve_static(s, [0.0, -300.0])
+    sc = structure_coefficients(s, st, 0.0, 50.0)
+    th = np.radians([210.0, 240.0, 270.0, 300.0, 330.0])
+    assert sc.stiffness[0, 0, 0] == pytest.approx(TRUE.k1 * np.sum(np.cos(th) ** 2), rel=1e-12)
+    assert sc.stiffness[0, 1, 1] == pytest.approx(TRUE.k1 * np.sum(np.sin(th) ** 2), rel=1e-12)
+    assert sc.bump_stiffness[0, 0] == 0.0 == sc.bump_stiffness[0, 6]
+    structure_coefficients(s, st, 2e-6, 50.0)          # no LiftOffError from a rounding-level load

@@ -209,7 +209,7 @@ def bearing_with_film_consistent(structure, state, film_stiffness, film_damping,
 
     from ..errors import LiftOffError
     from ..model.closedform import energy_coefficients
-    from .structure import _per_bump
+    from .structure import _loaded, _per_bump
 
     f = np.atleast_1d(_v.array("frequency_hz", frequency_hz, low=0.0, low_open=True, unit="Hz"))
     if f.ndim != 1:
@@ -228,7 +228,7 @@ def bearing_with_film_consistent(structure, state, film_stiffness, film_damping,
     w = 2 * np.pi * f
     z = np.zeros((nf, nb), complex)
     a_out = np.zeros((nf, nb))
-    for i in np.flatnonzero(state.in_contact & (state.bump_load_n > 0)):
+    for i in np.flatnonzero(_loaded(state)):
         m, f0 = structure.models[i], float(state.bump_load_n[i])
         a_lift = f0 / m.loading_stiffness
         for j in range(nf):

@@ -54,6 +54,18 @@ __all__ = ["BumpStrip", "BearingStructure", "StaticState", "solve_static"]
 #: rounding floor of the bump compressions, which matters only for tiny loads on large gaps).
 BALANCE_RTOL = 1e-13
 _MAX_NEWTON = 200
+#: A bump whose static load is below this fraction of the most loaded bump's sits at the
+#: rounding level of the equilibrium (a bump at 90 deg to the load gets about 1e-16 of it from
+#: a journal displacement of 1e-20 m): it is treated as out of contact, as its twin across the
+#: ring, whose rounding went the other way, already is.
+CONTACT_LOAD_RTOL = 1e-9
+
+
+def _loaded(state) -> np.ndarray:
+    """Bumps of a static state that carry load beyond rounding (bool, shape (N,))."""
+    load = state.bump_load_n
+    top = float(np.max(load, initial=0.0))
+    return state.in_contact & (load > 0) & (load > CONTACT_LOAD_RTOL * top)
 
 
 @dataclass(frozen=True)

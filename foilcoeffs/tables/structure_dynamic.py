@@ -19,7 +19,7 @@ import numpy as np
 from .. import _validate as _v
 from ..errors import LiftOffError, ParameterError
 from ..model.closedform import energy_coefficients
-from .structure import BearingStructure, StaticState, _per_bump
+from .structure import BearingStructure, StaticState, _loaded, _per_bump
 
 __all__ = ["StructureCoefficients", "structure_coefficients"]
 
@@ -109,7 +109,7 @@ def structure_coefficients(structure: BearingStructure, static: StaticState, amp
     nb = structure.n_bumps
     kb = np.zeros((f.size, nb))
     cb = np.zeros((f.size, nb))
-    on = static.in_contact & (static.bump_load_n > 0)
+    on = _loaded(static)
     idx = np.flatnonzero(on)
     if on_lift_off not in ("raise", "drop"):
         raise ParameterError(f"on_lift_off must be 'raise' or 'drop', got {on_lift_off!r}")
