@@ -380,3 +380,14 @@ def test_symmetric_ring_gives_symmetric_k_whatever_the_rounding():
     assert sc.stiffness[0, 1, 1] == pytest.approx(TRUE.k1 * np.sum(np.sin(th) ** 2), rel=1e-12)
     assert sc.bump_stiffness[0, 0] == 0.0 == sc.bump_stiffness[0, 6]
     structure_coefficients(s, st, 2e-6, 50.0)          # no LiftOffError from a rounding-level load
+
+
+def test_fit_cli_names_the_file_line_of_a_nan_sample(tmp_path, capsys):
+    # Before: "displacement_m[5] = nan m", an index into the array, not the file's line 7.
+    d, f = _loop()
+    d = d.copy()
+    d[5] = np.nan
+    _write_loop(tmp_path / "n.csv", d, f)
+    assert main(["fit", str(tmp_path / "n.csv")]) == 2
+    _one_line_error(capsys, r"n\.csv: line 7, column 'displacement_m': 'nan' is not allowed; "
+                            r"expected a finite number")

@@ -65,9 +65,13 @@ def read_columns(path) -> dict:
                         if len(r) != len(header):
                             raise ParameterError(f"{path}: line {i} has {len(r)} fields, the header {len(header)}")
                         try:
-                            col.append(float(r[j]))
+                            v = float(r[j])
                         except ValueError:
                             raise ParameterError(f"{path}: line {i}, column {name!r}: {r[j]!r} is not a number") from None
+                        if not np.isfinite(v):
+                            raise ParameterError(f"{path}: line {i}, column {name!r}: {r[j].strip()!r} is not "
+                                                 "allowed; expected a finite number (drop or fill the sample)")
+                        col.append(v)
                     if q in out:
                         raise ParameterError(
                             f"{path}: two columns give the {q} ({seen[q]!r} and {name!r}); "
