@@ -72,7 +72,8 @@ ANTICLOCKWISE_FRACTION = 0.9
 #: A bump foil deflects well under this (bump heights are below about 1 mm); a loop whose
 #: displacement spans more is most likely in mm or um, not m, and is warned about.
 MAX_PLAUSIBLE_TRAVEL_M = 1e-2
-#: Largest ln(k1), ln(k2) a fit step may reach (k < 1e300 N/m, no overflow in exp).
+#: Largest |ln(k1)|, |ln(k2)| a fit step may reach (1e-300 < k < 1e300 N/m: no overflow in
+#: exp, and no k = 0, which BumpModel refuses).
 _MAX_LOG_K = 690.0
 
 
@@ -387,9 +388,9 @@ def fit_bump_model(displacement_m, force_n, *, offset: bool = True, initial_bran
     cols = slice(None) if offset else slice(0, 3)
 
     def unpack(t):
-        # ln k capped at 690 (k < 1e300): a step towards k2 -> inf (a loop without
-        # hysteresis) ends at a huge but finite k2, which _finish_loop flags.
-        k1, k2 = np.exp(min(t[0], _MAX_LOG_K)), np.exp(min(t[1], _MAX_LOG_K))
+        # |ln k| capped at 690 (1e-300 < k < 1e300): a step towards k2 -> inf (a loop without
+        # hysteresis) or k1 -> 0 ends at a huge or tiny but valid k, which _finish_loop flags.
+        k1, k2 = (np.exp(min(max(v, -_MAX_LOG_K), _MAX_LOG_K)) for v in (t[0], t[1]))
         return BumpModel(k1, k2, t[2]), (t[3] * dscale if offset else 0.0)
 
     def resid(t, w):
