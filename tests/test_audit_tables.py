@@ -230,6 +230,7 @@ def test_bearing_cli_with_every_bump_unloaded_exits_2(capsys):
 
 # -- ROSS adapters -----------------------------------------------------------------
 
+@pytest.mark.slow          # about 6 s alone, nearly all of it importing ROSS
 def test_ross_table_bearing_at_a_top_edge_that_does_not_round_trip_through_2pi():
     # (2 pi f) / (2 pi) != f for f = 107.98408271867909 Hz.  Before: a valid table with that
     # top frequency could not become a ROSS bearing at all (OutOfRangeError at its own edge).
