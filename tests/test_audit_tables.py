@@ -392,3 +392,12 @@ def test_fit_cli_names_the_file_line_of_a_nan_sample(tmp_path, capsys):
     assert main(["fit", str(tmp_path / "n.csv")]) == 2
     _one_line_error(capsys, r"n\.csv: line 7, column 'displacement_m': 'nan' is not allowed; "
                             r"expected a finite number")
+
+
+def test_bearing_cli_typo_sized_ring_or_load_steps_exit_2_at_once(capsys):
+    # Before: --bumps 1000000000 allocated the ring until the process was killed;
+    # --load-steps 1000000000 ran Newton a billion times.
+    assert main(["bearing", "--load-n", "0,-432", "--bumps", "1000000000"]) == 2
+    _one_line_error(capsys, r"n_bumps = 1000000000 is not allowed; expected an integer in \[1, 100000\]")
+    assert main(["bearing", "--load-n", "0,-432", "--load-steps", "1000000000"]) == 2
+    _one_line_error(capsys, r"load_steps = 1000000000 is not allowed; expected an integer in \[1, 10000\]")

@@ -59,6 +59,11 @@ _MAX_NEWTON = 200
 #: a journal displacement of 1e-20 m): it is treated as out of contact, as its twin across the
 #: ring, whose rounding went the other way, already is.
 CONTACT_LOAD_RTOL = 1e-9
+#: Most bumps in a strip (a foil bearing has tens to a few hundred): more is a typo, and
+#: 1e9 would exhaust the memory before anything is solved.
+MAX_BUMPS = 100_000
+#: Most load steps of solve_static (the default is 8): 1e9 steps would run for hours.
+MAX_LOAD_STEPS = 10_000
 
 
 def _loaded(state) -> np.ndarray:
@@ -93,7 +98,7 @@ class BumpStrip:
         object.__setattr__(self, "start_angle_rad", _v.scalar("start_angle_rad", self.start_angle_rad, unit="rad"))
         object.__setattr__(self, "pitch_angle_rad", _v.scalar(
             "pitch_angle_rad", self.pitch_angle_rad, low=0.0, low_open=True, unit="rad"))
-        n = _v.integer("n_bumps", self.n_bumps, low=1)
+        n = _v.integer("n_bumps", self.n_bumps, low=1, high=MAX_BUMPS)
         models = (self.model,) * n if isinstance(self.model, BumpModel) else tuple(self.model)
         if len(models) != n or not all(isinstance(m, BumpModel) for m in models):
             raise ParameterError(f"model must be a BumpModel or {n} BumpModels (one per bump), "
@@ -336,7 +341,7 @@ def solve_static(structure: BearingStructure, load_n, *, load_steps: int = 8) ->
     w = _v.array("load_n", load_n, unit="N")
     if w.shape != (2,):
         raise ParameterError(f"load_n must be a 2-vector (W_x, W_y) in N, got shape {w.shape}")
-    steps = _v.integer("load_steps", load_steps, low=1)
+    steps = _v.integer("load_steps", load_steps, low=1, high=MAX_LOAD_STEPS)
     n = structure.normals
     gap = structure.clearance_m
     k1, cl, cu, kl, ku = _bump_arrays(structure)
