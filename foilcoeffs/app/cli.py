@@ -43,13 +43,14 @@ def _add_model_args(p):
 
 def cmd_build(args) -> int:
     from ..tables.build import build_table, cross_check
-    from ..tables.grid import TableGrid, parse_axis
+    from ..tables.grid import TableGrid, check_grid_size, parse_axis
 
     model = _model(args)
     g = TableGrid.default()
     f = parse_axis("frequency_hz", args.frequency_hz) if args.frequency_hz else g.frequency_hz
     a = parse_axis("amplitude_m", args.amplitude_m) if args.amplitude_m else g.amplitude_m
     s = parse_axis("static_load_n", args.static_load_n) if args.static_load_n else g.static_load_n
+    check_grid_size(f, a, s)
     formats = [f.strip() for f in args.formats.split(",") if f.strip()]
     bad = [f for f in formats if f not in ("csv", "json")]
     if bad or not formats:
@@ -138,7 +139,12 @@ def _out_dir(path):
     if os.path.exists(path) and not os.path.isdir(path):
         _v.fail("--out", repr(path), "a directory (or a path that does not exist yet); that "
                 "path is an existing file")
-    os.makedirs(path, exist_ok=True)
+    try:
+        os.makedirs(path, exist_ok=True)
+    except OSError as exc:              # a file on the way, a read-only or missing mount, ...
+        _v.fail("--out", repr(path), f"a directory that can be created ({exc.strerror or exc})")
+    if not os.access(path, os.W_OK | os.X_OK):
+        _v.fail("--out", repr(path), "a directory you can write to (this one is not writable)")
 
 
 def _remove_tree(path):
@@ -177,15 +183,23 @@ def cmd_plot(args) -> int:
 def cmd_bench(args) -> int:
     from .bench import format_rows, run_bench
     if args.json is not None:
+        # Fail now, not after the benchmark, if the file cannot be written; but do not
+        # truncate an existing file before there is something to replace it with.
         from .. import _validate as _v
         _v.path("--json", args.json, what="a file path (not empty)")
-        with open(args.json, "w"):       # fail now, not after the benchmark, if not writable
-            pass
+        folder = os.path.dirname(os.path.abspath(args.json))
+        if os.path.isdir(args.json):
+            _v.fail("--json", repr(args.json), "a file path; that path is an existing directory")
+        if not os.path.isdir(folder):
+            _v.fail("--json", repr(args.json), f"a path in an existing directory ({folder} is not one)")
+        target = args.json if os.path.exists(args.json) else folder
+        if not os.access(target, os.W_OK):
+            _v.fail("--json", repr(args.json), f"a file you can write ({target} is not writable)")
     rows = run_bench(quick=args.quick)
     print(format_rows(rows))
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(rows, fh, indent=1, default=float)
+        from ..tables.storage import atomic_write
+        atomic_write(args.json, json.dumps(rows, indent=1, default=float).encode())
     return 0
 
 
@@ -198,6 +212,7 @@ def cmd_point(args) -> int:
     f = _v.scalar("--frequency-hz", args.frequency_hz, low=0.0, low_open=True, unit="Hz")
     a = _v.scalar("--amplitude-m", args.amplitude_m, low=0.0, low_open=True, unit="m")
     f0 = _v.scalar("--static-load-n", args.static_load_n, low=0.0, low_open=True, unit="N")
+    _v.scalar("--mass", args.mass, low=0.0, unit="kg")   # before any output, not after the Eq. 10 line
     w = 2 * np.pi * f
     try:
         k, c = energy_coefficients(model, f0, a, w)
