@@ -8,14 +8,12 @@ computation shows that the limit is the real one.
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
 
 import foilcoeffs as fc
 from foilcoeffs import BumpModel, ConvergenceWarning, HarmonicSettings, ParameterError
-from foilcoeffs.errors import ConvergenceError, LiftOffError, ParameterTypeError
+from foilcoeffs.errors import LiftOffError, ParameterTypeError
 from foilcoeffs.adapters import campbell, forced, limitcycle, modal, resonance, rotor, stations
 from foilcoeffs.adapters import rotor_mhb as rm
 from foilcoeffs.adapters.statespace import Support

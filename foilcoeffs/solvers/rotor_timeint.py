@@ -154,7 +154,6 @@ def integrate_rotor(system: RotorSystem, excitation: Excitation, omega, *, speed
             tip[:, idx] = x
         return p, new, tip
 
-    t = 0.0
     p, nodes, _ = force(q, np.zeros(P), nodes)
     acc = np.einsum("ij,pj->pi", minv, p) - np.einsum("pij,pj->pi", minv_cd, v)
     total = npd * ns
