@@ -42,7 +42,8 @@ def run_bench(quick: bool = False) -> list[dict]:
     Parameters
     ----------
     quick : bool
-        Fewer repeats and smaller baselines (for a smoke run).
+        Fewer repeats, smaller baselines and grids, and without the with-estimate
+        repeats of the table rows (a smoke run of every code path, about 20 s).
     """
     rep = 1 if quick else 3
     model = BumpModel.swanson2006()
@@ -125,19 +126,21 @@ def run_bench(quick: bool = False) -> list[dict]:
     rows.append(_row(f"MHB table {g.size:,} cells with {_TABLE_MASS_KG} kg (solve only), cells/s "
                      f"({int(tabm.converged.sum()):,} converged)", g.size / tmm, "cells/s",
                      base_pts, "same baseline, per point", ">= 75x"))
-    tme, tabe = _best(mass_table, 1)
-    rows.append(_row(f"  the same with the truncation estimate (the default), cells/s "
-                     f"({int(tabe.converged.sum()):,} converged)", g.size / tme, "cells/s",
-                     base_pts, "same baseline, per point"))
+    if not quick:       # the smoke run skips the with-estimate repeats (tested elsewhere)
+        tme, tabe = _best(mass_table, 1)
+        rows.append(_row(f"  the same with the truncation estimate (the default), cells/s "
+                         f"({int(tabe.converged.sum()):,} converged)", g.size / tme, "cells/s",
+                         base_pts, "same baseline, per point"))
     big_mhb = (np.geomspace(5, 2000, 100), np.geomspace(1e-7, 2e-4, 100), np.geomspace(10, 500, 100))
     tml, _ = _best(lambda: build_table(model, *big_mhb, method="mhb", progress=False,
                                        settings=bare), rep)
     rows.append(_row("MHB table 100x100x100 = 1,000,000 cells, massless (solve only)", tml, "s",
                      target="<= 1 s"))
-    tmle, _ = _best(lambda: build_table(model, *big_mhb, method="mhb", progress=False), 1)
-    rows.append(_row("  the same with the truncation estimate (the default)", tmle, "s"))
+    if not quick:
+        tmle, _ = _best(lambda: build_table(model, *big_mhb, method="mhb", progress=False), 1)
+        rows.append(_row("  the same with the truncation estimate (the default)", tmle, "s"))
     # Scale-out of a mass build: 2 worker processes (one BLAS thread each) against serial.
-    par = ((np.geomspace(5, 2000, 20), np.geomspace(1e-7, 2e-4, 25), np.geomspace(10, 500, 20))
+    par = ((np.geomspace(5, 2000, 10), np.geomspace(1e-7, 2e-4, 25), np.geomspace(10, 500, 16))
            if quick else
            (np.geomspace(5, 2000, 40), np.geomspace(1e-7, 2e-4, 50), np.geomspace(10, 500, 50)))
     cells = int(np.prod([a.size for a in par]))
