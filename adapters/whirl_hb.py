@@ -130,12 +130,6 @@ class WhirlCycles:
     prediction : LimitCyclePrediction
         The equivalent-linear prediction the guesses came from.
     message : str
-    folds : tuple of tuple of dict
-        Per branch, the interior extrema of ``lam(A)``
-        (:func:`foilcoeffs.solvers.autonomous_refine.branch_folds`:
-        ``amplitude_m`` in m, ``lam``, ``kind``).  At a maximum a stable and
-        an unstable cycle merge: up to that factor on the cross coupling the
-        bumps keep a bounded cycle on that branch.
     """
 
     cycles: tuple
@@ -143,7 +137,17 @@ class WhirlCycles:
     branches: tuple
     prediction: object
     message: str
-    folds: tuple = ()
+
+    @property
+    def folds(self) -> tuple:
+        """Per branch, the interior extrema of ``lam(A)`` (tuple of tuples of dict).
+
+        From :func:`foilcoeffs.solvers.autonomous_refine.branch_folds`:
+        ``amplitude_m`` (m), ``lam``, ``kind``.  At a maximum a stable and an
+        unstable cycle merge: up to that factor on the cross coupling the
+        bumps keep a bounded cycle on that branch.
+        """
+        return tuple(tuple(branch_folds(b)) for b in self.branches)
 
     @property
     def attracting(self) -> tuple:
@@ -308,7 +312,7 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
                            f"stick (prediction: {pred.message})")
     base = rotor_system(dataclasses.replace(rotor, cross_stiffness=None))
     speed = float(rotor.speed_rad_s)
-    cycles, branches, notes, folds, found = [], [], [], [], []
+    cycles, branches, notes, found = [], [], [], []
     for mode, w in enumerate(cands):
         phi, ref = mode_guess(rotor, w, r_start)
         i0 = int(np.argmin(np.abs(np.log(grid / r_start))))
@@ -319,7 +323,6 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
         br = refine_branch(base, kd, _join(down, up), 1.0, speed=speed, settings=st,
                            max_depth=_v.integer("refine_depth", refine_depth, low=0, high=20))
         branches.append(br)
-        folds.append(tuple(branch_folds(br)))
         if not br.converged.all():
             notes.append(f"mode {mode} ({w:.5g} rad/s): {int((~br.converged).sum())} of "
                          f"{br.converged.size} branch points did not converge")
@@ -342,8 +345,8 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
             lc, h_used = _more_harmonics(base, kd, lc, ref, speed, st, fst)
             rising = bool(br.lam[i + 1] > br.lam[i])
             cycles.append(_summary(rotor, rings, mode, lc, rising, h_used))
-    for mode, (w, fl) in enumerate(zip(cands, folds)):
-        for f in fl:
+    for mode, (w, br) in enumerate(zip(cands, branches)):
+        for f in branch_folds(br):
             if f["kind"] != "max":
                 continue
             near = abs(f["lam"] - 1.0) <= _FOLD_NEAR
@@ -361,7 +364,7 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
                      + ("stable" if c.stable else f"unstable (|mu| = {c.max_multiplier:.3g})")
                      + (f" [{', '.join(c.flags)}]" if c.flags else "") for c in cycles)
            + "".join(f"; {t}" for t in notes))
-    return WhirlCycles(tuple(cycles), cands, tuple(branches), pred, msg, tuple(folds))
+    return WhirlCycles(tuple(cycles), cands, tuple(branches), pred, msg)
 
 
 def _more_harmonics(base, kd, lc, ref, speed, st, fst):
