@@ -298,6 +298,7 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
     nf = _v.integer("floquet_samples", floquet_samples, low=st.samples)
     fst = dataclasses.replace(st, samples=nf)
     na = _v.integer("n_amplitudes", n_amplitudes, low=4)
+    depth = _v.integer("refine_depth", refine_depth, low=0, high=20)
     pred = limitcycle.predict_limit_cycle(rotor) if prediction is None else _v.instance(
         "prediction", prediction, limitcycle.LimitCyclePrediction,
         "a LimitCyclePrediction from foilcoeffs.adapters.limitcycle.predict_limit_cycle")
@@ -321,7 +322,7 @@ def limit_cycles(rotor: SupportedRotor, *, harmonics: int = 8, samples: int = 25
         down = amplitude_branch(base, kd, grid[:i0 + 1][::-1], phi, w, 1.0, reference_dof=ref,
                                 speed=speed, settings=st)
         br = refine_branch(base, kd, _join(down, up), 1.0, speed=speed, settings=st,
-                           max_depth=_v.integer("refine_depth", refine_depth, low=0, high=20))
+                           max_depth=depth)
         branches.append(br)
         if not br.converged.all():
             notes.append(f"mode {mode} ({w:.5g} rad/s): {int((~br.converged).sum())} of "
