@@ -166,3 +166,8 @@ def test_branch_folds_finds_the_vertex_of_a_parabola():
     assert f["lam"] == pytest.approx(top, rel=1e-12)
     assert f["amplitude_m"] == pytest.approx(1e-5 * np.exp(u_star), rel=1e-12)
     assert branch_folds(dataclasses.replace(br, lam=u.copy())) == []      # monotone: no fold
+
+
+def test_limit_cycles_checks_refine_depth_first():
+    with pytest.raises(ParameterError, match="refine_depth"):
+        whirl_hb.limit_cycles(limitcycle.validation_rotor(K_REF), refine_depth=-1)
