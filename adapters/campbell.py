@@ -67,7 +67,7 @@ class CampbellResult:
         return self._grid("converged", fill=0.0).astype(bool)
 
 
-def campbell(system, speeds_rad_s, *, n_modes=6, frequency_guess_rad_s=None, amplitude_m=None,
+def campbell(system, speeds_rad_s, *, n_modes=None, frequency_guess_rad_s=None, amplitude_m=None,
              rtol=FREQUENCY_RTOL, max_iterations=MAX_ITERATIONS):
     """Frequency-consistent Campbell diagram: modes tracked over rotor speed.
 
@@ -77,8 +77,9 @@ def campbell(system, speeds_rad_s, *, n_modes=6, frequency_guess_rad_s=None, amp
         See the module docstring.
     speeds_rad_s : array_like
         Rotor speeds (rad/s), >= 0.
-    n_modes : int
-        Modes to follow (the lowest at the first speed).
+    n_modes : int, optional
+        Modes to follow (the lowest at the first speed); as in
+        :func:`consistent_modes` (default: up to 6; more than the system has raise).
     frequency_guess_rad_s : float, optional
         Starting-solve frequency at the first speed (rad/s); default that speed.
     amplitude_m, rtol, max_iterations
@@ -101,7 +102,7 @@ def campbell(system, speeds_rad_s, *, n_modes=6, frequency_guess_rad_s=None, amp
     return CampbellResult(speeds, tuple(results))
 
 
-def critical_speeds(system, speed_range_rad_s, *, n_modes=6, n_grid=25, amplitude_m=None,
+def critical_speeds(system, speed_range_rad_s, *, n_modes=None, n_grid=25, amplitude_m=None,
                     rtol=FREQUENCY_RTOL, xtol_rad_s=1e-6):
     """Speeds at which a frequency-consistent whirl frequency equals the rotor speed.
 
@@ -117,8 +118,8 @@ def critical_speeds(system, speed_range_rad_s, *, n_modes=6, n_grid=25, amplitud
         See the module docstring.
     speed_range_rad_s : (float, float)
         Speed interval searched (rad/s), ``0 < lo < hi``.
-    n_modes : int
-        Modes followed.
+    n_modes : int, optional
+        Modes followed, as in :func:`campbell`.
     n_grid : int
         Geometric speed grid used for bracketing (>= 2).
     amplitude_m, rtol

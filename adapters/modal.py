@@ -46,11 +46,13 @@ import numpy as np
 from foilcoeffs import _validate as _v
 from foilcoeffs.errors import FoilcoeffsError, ParameterError
 
+from .limitcycle import NEUTRAL_RTOL
 from .stations import LinearSystem
 from .statespace import SupportedRotor
 
 __all__ = ["ConsistentMode", "ModalResult", "system_matrices", "eigen", "consistent_modes",
-           "log_dec", "FREQUENCY_RTOL", "MAX_ITERATIONS"]
+           "log_dec", "FREQUENCY_RTOL", "MAX_ITERATIONS", "NEUTRAL_RTOL",
+           "DEFAULT_N_MODES"]
 
 #: Default relative tolerance on a mode's whirl frequency between iterations:
 #: far below the 0.1 % at which the table's damping changes by 0.1 %.
@@ -58,6 +60,8 @@ FREQUENCY_RTOL = 1e-9
 #: Default cap on the per-mode fixed-point iterations; the fixed point
 #: contracts by ~(zeta)^2 per step for light damping, so it needs few.
 MAX_ITERATIONS = 60
+#: Modes computed when ``n_modes`` is not given (fewer if the system has fewer).
+DEFAULT_N_MODES = 6
 #: Eigenvalues with ``Im lambda`` below this (rad/s) are overdamped or rigid-body (axial,
 #: torsional) modes, not whirl modes; ROSS drops |lambda| < 0.1 1/s the same way.
 _MIN_WHIRL_RAD_S = 0.1
@@ -178,10 +182,20 @@ def eigen(m, c, k):
     return ev, vec
 
 
+def _neutral(lam):
+    """True where ``|Re lambda| <= NEUTRAL_RTOL |lambda|``: rounding, not damping (neutral mode)."""
+    return np.abs(lam.real) <= NEUTRAL_RTOL * np.abs(lam)
+
+
 def log_dec(eigenvalue):
-    """Logarithmic decrement ``-2 pi Re(lambda) / |Im(lambda)|`` (dimensionless)."""
+    """Logarithmic decrement ``-2 pi Re(lambda) / |Im(lambda)|`` (dimensionless).
+
+    Exactly 0.0 where ``|Re lambda| <= NEUTRAL_RTOL |lambda|`` (the tolerance of
+    :mod:`~foilcoeffs.adapters.limitcycle`): an undamped mode (stuck bumps, no
+    damper) is neutral, not "unstable" by a rounding residue of 1e-49.
+    """
     lam = np.asarray(eigenvalue)
-    return -2.0 * np.pi * lam.real / np.abs(lam.imag)
+    return np.where(_neutral(lam), 0.0, -2.0 * np.pi * lam.real / np.abs(lam.imag))
 
 
 def _whirl(ev, vec, n_modes=None):
@@ -229,8 +243,9 @@ class ConsistentMode:
 
     @property
     def damping_ratio(self) -> float:
-        """``-Re lambda / |lambda|`` (dimensionless)."""
-        return float(-self.eigenvalue.real / abs(self.eigenvalue))
+        """``-Re lambda / |lambda|`` (dimensionless); exactly 0.0 for a neutral mode (see :func:`log_dec`)."""
+        lam = np.asarray(self.eigenvalue)
+        return 0.0 if _neutral(lam) else float(-self.eigenvalue.real / abs(self.eigenvalue))
 
     @property
     def log_dec(self) -> float:
@@ -340,7 +355,7 @@ def _check_run(speed, n_modes, rtol, max_iterations):
     _v.integer("max_iterations", max_iterations, low=1)
 
 
-def consistent_modes(system, speed_rad_s, *, n_modes=6, frequency_guess_rad_s=None, amplitude_m=None,
+def consistent_modes(system, speed_rad_s, *, n_modes=None, frequency_guess_rad_s=None, amplitude_m=None,
                      starts=None, rtol=FREQUENCY_RTOL, max_iterations=MAX_ITERATIONS):
     """Modes at one rotor speed, each with supports at its own whirl frequency.
 
@@ -350,8 +365,11 @@ def consistent_modes(system, speed_rad_s, *, n_modes=6, frequency_guess_rad_s=No
         See the module docstring.
     speed_rad_s : float
         Rotor speed ``Omega`` (rad/s), >= 0.
-    n_modes : int
-        Number of modes (lowest whirl frequencies of the starting solve).
+    n_modes : int, optional
+        Number of modes (lowest whirl frequencies of the starting solve), at
+        most the number of whirl modes the system has (more raise
+        :class:`~foilcoeffs.errors.ParameterError`); default None: the lowest
+        :data:`DEFAULT_N_MODES` (6), or all if the system has fewer.
     frequency_guess_rad_s : float, optional
         Frequency (rad/s) at which the stiffness of the starting solve is
         evaluated; default ``speed_rad_s``.  The starting solve is undamped
@@ -387,7 +405,15 @@ def consistent_modes(system, speed_rad_s, *, n_modes=6, frequency_guess_rad_s=No
                                  "of the starting eigen-solve that finds the modes")
         m0, c0, k0 = matrices(w0, speed)
         gyro = c0 - matrices(w0, 0.0)[1] if speed else np.zeros_like(c0)
-        ev, vec = _whirl(*eigen(m0, gyro, k0), n_modes)      # undamped seeds: shapes, no overdamping
+        ev, vec = _whirl(*eigen(m0, gyro, k0))      # undamped seeds: shapes, no overdamping
+        if n_modes is None:
+            n_modes = min(DEFAULT_N_MODES, ev.size)
+        elif n_modes > ev.size:
+            raise ParameterError(f"n_modes = {n_modes} is not allowed: the system has {ev.size} whirl "
+                                 f"mode{'s' if ev.size != 1 else ''} (Im lambda > {_MIN_WHIRL_RAD_S} 1/s) "
+                                 f"at speed {speed!r} rad/s; expected an integer in [1, {ev.size}], or "
+                                 f"None for the lowest up to {DEFAULT_N_MODES}")
+        ev, vec = ev[:n_modes], vec[:, :n_modes]
         n = vec.shape[0] // 2
         starts = [(lam, vec[:n, j] / vec[np.argmax(np.abs(vec[:n, j])), j]) for j, lam in enumerate(ev)]
     else:

@@ -137,6 +137,13 @@ def call_provider(provider: Callable, frequency_hz, amplitude_m, static_load_n, 
         Stiffness per bump (N/m), broadcast shape of the inputs.
     C : ndarray
         Damping per bump (N*s/m).
+
+    Raises
+    ------
+    ParameterError
+        The provider returned an infinity, NaN in only one of K and C, or
+        ``C < 0``, naming the provider and the operating point (NaN in both K
+        and C marks a point without coefficients and is returned as it is).
     """
     if not callable(provider):
         _v.fail("provider", _v.shown(provider), "a callable provider(frequency_hz, amplitude_m, "
@@ -153,7 +160,7 @@ def call_provider(provider: Callable, frequency_hz, amplitude_m, static_load_n, 
             k, c = provider(f, a, s)
             k, c = np.asarray(k, dtype=float), np.asarray(c, dtype=float)
             if k.shape == f.shape and c.shape == f.shape:
-                return k, c
+                return _checked(k, c, f, a, s, where)
         except LiftOffError:
             if lift_off == "raise":
                 k = None  # fall through to the point loop, which names the point
@@ -175,6 +182,30 @@ def call_provider(provider: Callable, frequency_hz, amplitude_m, static_load_n, 
             raise _with_context(exc, f"{where} at frequency {fi!r} Hz, amplitude {ai!r} m, "
                                      f"static load {si!r} N") from exc
         k[idx], c[idx] = float(np.asarray(kk)), float(np.asarray(cc))
+    return _checked(k, c, f, a, s, where)
+
+
+def _checked(k, c, f, a, s, where):
+    """``(k, c)`` after checking a provider's output: finite, ``C >= 0``.
+
+    NaN in *both* K and C at a point is the library's mark of a point without
+    coefficients (``ClosedFormProvider(on_lift_off="nan")``, a table lookup with
+    ``invalid="nan"``, ``lift_off="nan"`` here) and passes; NaN in only one of
+    them, an infinity, or a negative damping is a provider defect and raises
+    :class:`~foilcoeffs.errors.ParameterError` naming the operating point.
+    """
+    marked = np.isnan(k) & np.isnan(c)
+    bad = ~marked & ~(np.isfinite(k) & np.isfinite(c) & (c >= 0.0))
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
+        ki, ci = float(k[idx]), float(c[idx])
+        what = "negative damping" if np.isfinite(ki) and ci < 0.0 else "a non-finite coefficient"
+        count = f" ({int(bad.sum())} of {bad.size} points)" if bad.size > 1 else ""
+        raise ParameterError(
+            f"{where} returned {what}: K = {ki!r} N/m, C = {ci!r} N*s/m at frequency "
+            f"{float(f[idx])!r} Hz, amplitude {float(a[idx])!r} m, static load {float(s[idx])!r} N"
+            f"{count}; expected finite K (N/m) and finite C >= 0 N*s/m (a bump only dissipates), "
+            "or NaN in both K and C for a point without coefficients (lift-off)")
     return k, c
 
 

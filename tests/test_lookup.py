@@ -228,7 +228,7 @@ def test_one_and_two_node_axes():
     assert t.lookup(100.0, 3e-6, float(s[1]))[0] == pytest.approx(
         (1 - w) * t.stiffness[0, 0, 1] + w * t.stiffness[0, 1, 1], rel=1e-14)
     assert np.isfinite([k_lin, c_lin]).all()
-    with pytest.raises(OutOfRangeError, match=r"frequency_hz = 120\.0 is outside the table range \[100\.0, 100\.0\]"):
+    with pytest.raises(OutOfRangeError, match=r"frequency_hz = 120\.0 Hz is outside the table range \[100\.0, 100\.0\] Hz"):
         t.lookup(120.0, 3e-6, 150.0)
     with pytest.warns(ExtrapolationWarning):
         assert t.lookup(120.0, 3e-6, 150.0, bounds="clip")[0] == k_lin
@@ -275,9 +275,9 @@ def test_bad_policy_names(valid_table, kwargs, msg):
 # -- bounds ------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("axis, value, msg", [
-    (0, 1.0, r"frequency_hz = 1\.0{} is outside the table range \[5\.0, 2000\.0\]"),
-    (1, 3e-4, r"amplitude_m = 0\.0003{} is outside the table range \[1e-07, 0\.0002\]"),
-    (2, 600.0, r"static_load_n = 600\.0{} is outside the table range \[10\.0, 500\.0\]"),
+    (0, 1.0, r"frequency_hz = 1\.0 Hz{} is outside the table range \[5\.0, 2000\.0\] Hz"),
+    (1, 3e-4, r"amplitude_m = 0\.0003 m{} is outside the table range \[1e-07, 0\.0002\] m"),
+    (2, 600.0, r"static_load_n = 600\.0 N{} is outside the table range \[10\.0, 500\.0\] N"),
 ], ids=["frequency", "amplitude", "static_load"])
 def test_out_of_range_raises_naming_axis_value_and_range(default_table, axis, value, msg):
     point = [100.0, 1e-5, 100.0]
@@ -325,9 +325,9 @@ def test_in_range_points_do_not_warn(valid_table, recwarn):
 
 
 @pytest.mark.parametrize("bounds, value, msg", [
-    ("extrapolate", 0.0, r"amplitude_m = 0\.0 is not allowed; expected values > 0 to extrapolate in ln\(amplitude_m\)"),
-    ("raise", np.nan, r"amplitude_m = nan is not allowed; expected finite real numbers > 0"),
-    ("clip", np.inf, r"amplitude_m = inf is not allowed; expected finite real numbers > 0"),
+    ("extrapolate", 0.0, r"amplitude_m = 0\.0 m is not allowed; expected values > 0 m to extrapolate in ln\(amplitude_m\)"),
+    ("raise", np.nan, r"amplitude_m = nan m is not allowed; expected finite real numbers > 0 m"),
+    ("clip", np.inf, r"amplitude_m = inf m is not allowed; expected finite real numbers > 0 m"),
 ], ids=["zero_extrapolate", "nan", "inf"])
 def test_bad_coordinates(valid_table, bounds, value, msg):
     with pytest.raises(ParameterError, match=msg):

@@ -270,7 +270,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "(raised per cell until the n -> 2n change of K and C*omega is <= 0.1 %%, "
                         "up to 32) (default: auto)")
     b.add_argument("--samples", type=int, default=256,
-                   help="time samples per period of the AFT, >= 2 harmonics + 2, MHB only; "
+                   help="time samples per period of the AFT, >= 2 harmonics + 2 and <= 2**20, MHB only; "
                         "with auto these are the samples at the starting 4 harmonics, scaled "
                         "with the harmonics (default: 256)")
     b.add_argument("--jobs", type=int, default=1,

@@ -26,6 +26,7 @@ from ..errors import ConvergenceError, ConvergenceWarning
 from ..model.forcelaw import BumpModel
 from .guesses import describing_function_guess
 from .sequential import _sequential
+from .settings import MAX_SAMPLES
 from .truncation import assess
 from .harmonic import (
     _improves,
@@ -229,7 +230,7 @@ def arclength_response(model: BumpModel, mass, static_load, dynamic_load, omega_
     fixed = replace(settings, adaptive=False, truncation=settings.truncation or settings.adaptive)
     while True:
         level = replace(fixed, harmonics=n,
-                        samples=max(fixed.samples * n // fixed.harmonics, 2 * n + 2))
+                        samples=max(min(fixed.samples * n // fixed.harmonics, MAX_SAMPLES), 2 * n + 2))
         sol, s_arc, complete = _arclength_curve(model, mass, f0, f1, w0, w1, step, max_step,
                                                 min_step, max_points,
                                                 replace(level, truncation=False))

@@ -102,6 +102,17 @@ def _concat(parts) -> RotorHBResult:
                             for k in f})
 
 
+def _speed_like(speed, shape):
+    """``speed`` (rad/s) broadcast to the sweep's ``shape``; a mismatch is a ParameterError."""
+    arr = _v.array("speed", speed, unit="rad/s")
+    try:
+        return np.broadcast_to(arr, shape)
+    except ValueError:
+        raise ParameterError(f"speed has shape {arr.shape}, omega has shape {shape}: not allowed "
+                             f"together; expected a scalar or an array of shape {shape} (rad/s), "
+                             "one speed per frequency") from None
+
+
 def rotor_sweep(system: RotorSystem, excitation: Excitation, omega, *, speed=None,
                 settings: HarmonicSettings = HarmonicSettings(), stability: bool = True,
                 method: str = "sequential", lanes: int = LANES) -> RotorSweep:
@@ -135,7 +146,7 @@ def rotor_sweep(system: RotorSystem, excitation: Excitation, omega, *, speed=Non
     """
     w = np.atleast_1d(_v.array("omega", omega, low=0.0, low_open=True, unit="rad/s",
                                allow_empty=False)).ravel()
-    s = None if speed is None else np.broadcast_to(_v.array("speed", speed, unit="rad/s"), w.shape)
+    s = None if speed is None else _speed_like(speed, w.shape)
     if method not in ("sequential", "batch"):
         raise ParameterError(f"method must be 'sequential' or 'batch', got {method!r}")
     lanes = _v.integer("lanes", lanes, low=1)

@@ -19,6 +19,13 @@ AUTO_START_HARMONICS = 4
 #: ``max_harmonics``, so this bounds the check too).
 _MAX_HARMONICS = 256
 
+#: Largest ``samples`` (AFT samples per period) accepted: 2**20, 4096 times the
+#: default 256.  Each AFT array of one point is then 8 MB; a batch of points holds
+#: several of them, so far more would exhaust the memory, while the sampling
+#: error of the non-smooth force is long below the solver tolerance there.
+#: Scaled samples (truncation check, adaptive levels) are capped at it too.
+MAX_SAMPLES = 2 ** 20
+
 
 @dataclass(frozen=True)
 class HarmonicSettings:
@@ -33,7 +40,8 @@ class HarmonicSettings:
         ``2 n`` solution (stored as ``harmonics=4, adaptive=True``).
     samples : int
         AFT samples per period, >= ``2 n + 2`` so the highest harmonic is
-        below the Nyquist limit (more reduce aliasing of the non-smooth force).
+        below the Nyquist limit (more reduce aliasing of the non-smooth force),
+        and <= :data:`MAX_SAMPLES` (2**20).
     settle_cycles : int
         Periods run through the force law before the one analysed, >= 1.
     tolerance : float
@@ -78,7 +86,7 @@ class HarmonicSettings:
             object.__setattr__(self, "harmonics", AUTO_START_HARMONICS)
             object.__setattr__(self, "adaptive", True)
         n = _v.integer("harmonics", self.harmonics, low=1, high=_MAX_HARMONICS)
-        _v.integer("samples", self.samples, low=2 * n + 2)
+        _v.integer("samples", self.samples, low=2 * n + 2, high=MAX_SAMPLES)
         _v.integer("settle_cycles", self.settle_cycles, low=1, high=100)
         _v.scalar("tolerance", self.tolerance, low=0.0, low_open=True, high=1.0)
         _v.integer("max_iterations", self.max_iterations, low=1, high=10000)

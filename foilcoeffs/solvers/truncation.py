@@ -53,7 +53,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..errors import ConvergenceWarning
-from .settings import HarmonicSettings
+from .settings import MAX_SAMPLES, HarmonicSettings
 from .solutions import BatchSolution
 
 __all__ = ["level_settings", "assess", "relative_change", "KINDS"]
@@ -65,10 +65,11 @@ def level_settings(settings: HarmonicSettings, harmonics: int) -> HarmonicSettin
     """``settings`` at ``harmonics`` with the estimate switched off.
 
     The AFT samples scale with the harmonics (``samples * harmonics /
-    settings.harmonics``, rounded up), so a level with twice the harmonics
-    also halves the sampling error of the non-smooth force.
+    settings.harmonics``, rounded up, at most
+    :data:`~foilcoeffs.solvers.settings.MAX_SAMPLES`), so a level with twice
+    the harmonics also halves the sampling error of the non-smooth force.
     """
-    samples = max(int(np.ceil(settings.samples * harmonics / settings.harmonics)),
+    samples = max(min(int(np.ceil(settings.samples * harmonics / settings.harmonics)), MAX_SAMPLES),
                   2 * harmonics + 2)
     return replace(settings, harmonics=harmonics, samples=samples, truncation=False,
                    adaptive=False, max_harmonics=max(settings.max_harmonics, 1))

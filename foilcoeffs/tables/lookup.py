@@ -45,6 +45,8 @@ __all__ = ["AXIS_NAMES", "BOUNDS", "INVALID", "METHODS", "CoefficientInterpolato
 
 #: Lookup axes, in table order.
 AXIS_NAMES = ("frequency_hz", "amplitude_m", "static_load_n")
+#: Unit of each axis, for the messages (SI, frequency in Hz).
+AXIS_UNITS = {"frequency_hz": "Hz", "amplitude_m": "m", "static_load_n": "N"}
 #: Interpolation methods.
 METHODS = ("linear", "pchip")
 #: Policies for points outside the table.
@@ -70,6 +72,7 @@ class _Axis:
         x = np.array(nodes, dtype=float)
         n = x.size
         self.name, self.x, self.n = name, x, n
+        self.unit = AXIS_UNITS.get(name, "")
         self.lo, self.hi = float(x[0]), float(x[-1])
         self.imax = max(n - 2, 0)
         self.u = np.log(x)
@@ -292,28 +295,30 @@ class CoefficientInterpolator:
                 continue
             bad = ~np.isfinite(x)
             if bad.any():
-                raise ParameterError(f"{ax.name} = {_at(x, bad, shape)} is not allowed; expected "
-                                     f"finite real numbers > 0 (table range [{ax.lo!r}, {ax.hi!r}])")
+                raise ParameterError(f"{ax.name} = {_at(x, bad, shape, ax.unit)} is not allowed; expected "
+                                     f"finite real numbers > 0 {ax.unit} (table range "
+                                     f"[{ax.lo!r}, {ax.hi!r}] {ax.unit})")
             below, above = x < ax.lo, x > ax.hi
             out = below | above
             if bounds == "raise":
                 count = f" ({int(out.sum())} of {x.size} points are outside)" if x.size > 1 else ""
                 raise OutOfRangeError(
-                    f"{ax.name} = {_at(x, out, shape)} is outside the table range "
-                    f"[{ax.lo!r}, {ax.hi!r}]{count}; pass bounds='clip' or "
+                    f"{ax.name} = {_at(x, out, shape, ax.unit)} is outside the table range "
+                    f"[{ax.lo!r}, {ax.hi!r}] {ax.unit}{count}; pass bounds='clip' or "
                     f"bounds='extrapolate' to allow it")
             if (x <= 0.0).any():
                 # A zero or negative frequency, amplitude or load is not a physical point:
                 # refused by "clip" as by "extrapolate", not moved silently onto the table.
                 raise ParameterError(
-                    f"{ax.name} = {_at(x, x <= 0.0, shape)} is not allowed; expected values > 0 "
+                    f"{ax.name} = {_at(x, x <= 0.0, shape, ax.unit)} is not allowed; expected values "
+                    f"> 0 {ax.unit} "
                     + (f"(bounds='clip' moves only physical points onto the table range "
-                       f"[{ax.lo!r}, {ax.hi!r}])" if bounds == "clip" else
+                       f"[{ax.lo!r}, {ax.hi!r}] {ax.unit})" if bounds == "clip" else
                        f"to extrapolate in ln({ax.name})"))
             if bounds == "clip":
                 q[n] = np.clip(x, ax.lo, ax.hi)
-            notes.append(f"{ax.name}: {int(below.sum())} below {ax.lo!r}, "
-                         f"{int(above.sum())} above {ax.hi!r}")
+            notes.append(f"{ax.name}: {int(below.sum())} below {ax.lo!r} {ax.unit}, "
+                         f"{int(above.sum())} above {ax.hi!r} {ax.unit}")
         if notes:
             how = "clipped to the table range" if bounds == "clip" else "extrapolated"
             warnings.warn(f"lookup points outside the table were {how} ({'; '.join(notes)})",
@@ -433,10 +438,10 @@ def _index(flat: int, shape) -> tuple:
     return tuple(int(i) for i in np.unravel_index(flat, shape))
 
 
-def _at(x, mask, shape):
+def _at(x, mask, shape, unit=""):
     i = int(np.flatnonzero(mask)[0])
     where = f" (at index {_index(i, shape)})" if shape else ""
-    return f"{float(x[i])!r}{where}"
+    return f"{float(x[i])!r}{' ' + unit if unit else ''}{where}"
 
 
 class _PchipAxis:
