@@ -40,6 +40,7 @@ pitch times radius times axial length), and the loss factor ``omega C_i / K_i``.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -54,6 +55,10 @@ __all__ = ["BumpStrip", "BearingStructure", "StaticState", "solve_static"]
 #: rounding floor of the bump compressions, which matters only for tiny loads on large gaps).
 BALANCE_RTOL = 1e-13
 _MAX_NEWTON = 200
+#: Without ``max_deflection_m`` a static bump deflection above this fraction of the bearing
+#: radius is flagged with a warning: bump heights of foil bearings are a few per cent of the
+#: radius (0.5 mm on 25 mm is 2 %), so 10 % is past any bump, yet far above every real load case.
+PLAUSIBLE_DEFLECTION_FRACTION = 0.1
 #: A bump whose static load is below this fraction of the most loaded bump's sits at the
 #: rounding level of the equilibrium (a bump at 90 deg to the load gets about 1e-16 of it from
 #: a journal displacement of 1e-20 m): it is treated as out of contact, as its twin across the
@@ -337,6 +342,12 @@ def solve_static(structure: BearingStructure, load_n, *, load_steps: int = 8) ->
     ParameterError
         If ``load_n`` is not a finite 2-vector, or the load needs a bump to
         deflect past its ``max_deflection_m``.
+
+    Warns
+    -----
+    UserWarning
+        If no ``max_deflection_m`` bounds a bump and its deflection exceeds
+        :data:`PLAUSIBLE_DEFLECTION_FRACTION` of ``radius_m``.
     """
     w = _v.array("load_n", load_n, unit="N")
     if w.shape != (2,):
@@ -372,6 +383,16 @@ def solve_static(structure: BearingStructure, load_n, *, load_steps: int = 8) ->
             f"load_n = ({float(w[0])!r}, {float(w[1])!r}) N needs bump {i} (at {np.degrees(structure.angle_rad[i]):.1f} deg) "
             f"to deflect {float(x1[i])!r} m, past its max_deflection_m = {float(structure.max_deflection_m[i])!r} m: "
             "the structure cannot carry this load")
+    bound = PLAUSIBLE_DEFLECTION_FRACTION * structure.radius_m
+    loose = ~np.isfinite(structure.max_deflection_m) & (x1 > bound)
+    if np.any(loose):
+        i = int(np.argmax(np.where(loose, x1, -np.inf)))
+        warnings.warn(
+            f"load_n = ({float(w[0])!r}, {float(w[1])!r}) N deflects bump {i} (at "
+            f"{np.degrees(structure.angle_rad[i]):.1f} deg) by {float(x1[i])!r} m, more than "
+            f"{PLAUSIBLE_DEFLECTION_FRACTION:g} x radius_m = {bound!r} m: past any real bump's height. "
+            "No max_deflection_m was given, so the force law is used far outside its range; give "
+            "max_deflection_m (m, e.g. the bump height) to refuse such a load", UserWarning, stacklevel=2)
     return StaticState(load_n=w, displacement_m=e, deflection_m=x1, bump_load_n=f, node_m=x2,
                        in_contact=x1 > 0, residual_n=res, iterations=iters,
                        path_m=np.array(path))
