@@ -79,8 +79,9 @@ def small_table():
                                         ((-10.0, 1e-5, 60.0), "frequency_hz")])
 def test_clip_refuses_non_physical_points(small_table, args, axis):
     # Before: a load of -50 N (tension) was clipped to 50 N and got K, C with only a warning.
-    with pytest.raises(ParameterError, match=rf"{axis} = -?0?[.0-9e-]* is not allowed; expected "
-                                             r"values > 0 \(bounds='clip' moves only physical"):
+    unit = {"static_load_n": "N", "amplitude_m": "m", "frequency_hz": "Hz"}[axis]
+    with pytest.raises(ParameterError, match=rf"{axis} = -?0?[.0-9e-]* {unit} is not allowed; expected "
+                                             rf"values > 0 {unit} \(bounds='clip' moves only physical"):
         small_table.lookup(*args, bounds="clip")
 
 

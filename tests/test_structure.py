@@ -295,6 +295,9 @@ def test_consistent_amplitude_series():
     np.testing.assert_allclose(a_rigid[0, on], A, rtol=1e-8)
 
 
+# A few kN on one bump deflects it by mm, past the plausibility warning of solve_static:
+# this test is about the force balance, so the warning is expected here.
+@pytest.mark.filterwarnings("ignore:load_n = .* deflects bump:UserWarning")
 @example(n=1, span=1.0, gap_um=3.0, mag=1e-3, ang=0.0, start=0.0)        # tiny load across a gap
 @settings(max_examples=30, deadline=None)
 @given(n=st_.integers(1, 12), span=st_.floats(0.3, 2 * np.pi), gap_um=st_.floats(-30.0, 30.0),
