@@ -110,7 +110,7 @@ def test_bad_station_arrays(args, msg):
 
 def test_lookup_options_pass_through():
     # Lookup errors index the (frequency, station) grid: here station 1.
-    with pytest.raises(OutOfRangeError, match=r"amplitude_m = 0\.001 \(at index \(0, 1\)\) is outside"):
+    with pytest.raises(OutOfRangeError, match=r"amplitude_m = 0\.001 m \(at index \(0, 1\)\) is outside"):
         support_matrices(TABLE, [0.0, 1.0], 100.0, [5e-6, 1e-3], 50.0)
     with pytest.warns(fc.ExtrapolationWarning):
         K, _ = support_matrices(TABLE, [0.0], 100.0, 1e-3, 50.0, bounds="clip")

@@ -200,7 +200,7 @@ def test_arclength_reports_folds():
     (dict(omega=0.0), r"omega = 0.0 rad/s is not allowed; expected a finite real number > 0.0 rad/s"),
     (dict(omega=-3.0), r"omega = -3.0 rad/s is not allowed"),
     (dict(harmonics=0), r"harmonics = 0 is not allowed; expected an integer in \[1, "),
-    (dict(samples=8), r"samples = 8 is not allowed; expected an integer >= 10"),
+    (dict(samples=8), r"samples = 8 is not allowed; expected an integer in \[10, 1048576\]"),
 ], ids=["mass-zero", "mass-negative", "F0-negative", "F0-nan", "F1-negative", "F1-inf",
         "omega-zero", "omega-negative", "harmonics", "samples"])
 def test_bad_input(kwargs, match):

@@ -254,6 +254,7 @@ def test_three_strips_with_own_models_and_gaps():
 from hypothesis import example, given, settings, strategies as st_  # noqa: E402
 
 
+@pytest.mark.filterwarnings("ignore:load_n = .* deflects bump:UserWarning")  # kN on few bumps: mm
 @example(n=3, gap_um=0.0, mag=9.75, ang=0.0, start=0.0, steps=1)     # one bump carries all (found by hypothesis)
 @settings(max_examples=25, deadline=None)
 @given(n=st_.integers(3, 40), gap_um=st_.floats(-30.0, 30.0), mag=st_.floats(1.0, 3000.0),
