@@ -127,6 +127,20 @@ def test_one_bad_point_of_a_vectorised_provider_is_named():
         call_provider(prov, 20.0, [1e-5, 2e-5, 3e-5], 100.0)
 
 
+def test_a_ring_provider_with_negative_damping_stops_the_modal_analysis():
+    # Before: the modes were computed with C < 0 (a "growing" whirl); a NaN K crashed in LAPACK.
+    good = ClosedFormProvider(MODEL)
+
+    def negative(f, a, s):
+        k, c = good(f, a, s)
+        return k, np.asarray(c) - 1.0
+    jr = rotor.jeffcott_rotor(15.0)
+    r = jr.supported([rotor.BumpRing(("x", "y"), MODEL, 100.0, name="A", provider=negative)])
+    with pytest.raises(ParameterError, match=r"\(ring 'A'\) returned negative damping: K = 6000000\.0 N/m, "
+                                             r"C = -1\.0 N\*s/m at frequency 47\.746\d* Hz, amplitude 1e-09 m"):
+        modal.consistent_modes(r, 300.0, amplitude_m=STUCK_AMPLITUDE_M, n_modes=2)
+
+
 def test_nan_in_both_coefficients_still_marks_lift_off():
     # ClosedFormProvider(on_lift_off="nan") marks a lifted point with NaN in K and C; the
     # amplitude scans rely on it, so it passes.  Lift-off: amplitude above F0 / k_loading.
