@@ -195,10 +195,16 @@ def test_implausible_static_deflection_is_flagged():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         st = solve_static(s, (0.0, -432.0))                 # the README load: 55 um, no warning
-    assert st.deflection_m.max() < 1e-4
+    assert 54e-6 < st.deflection_m.max() < 56e-6
     bounded = BearingStructure.ring(30, MODEL, radius_m=0.025, axial_length_m=0.04, max_deflection_m=5e-4)
     with pytest.raises(ParameterError, match=r"past its max_deflection_m = 0\.0005 m"):
         solve_static(bounded, (0.0, -1e9))
+
+
+def test_cli_bearing_warns_about_the_audit_load(capsys):
+    with pytest.warns(UserWarning, match=r"deflects bump \d+ .* by 126\.\d+ m, more than 0\.1 x radius_m"):
+        assert cli.main(["bearing", "--load-n", "0,-1e9"]) == 0
+    assert "journal displacement" in capsys.readouterr().out
 
 
 # -- 7. units in the lookup range messages ------------------------------------------------------
